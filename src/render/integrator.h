@@ -45,7 +45,12 @@
 // has_dispersion) and the sampler
 // type, so a kernel specialised for a scene compiles away what the scene does
 // not use; no virtual call or std::function per sample. select_kernel()
-// picks the kernel from SceneFeatures; today only GeneralFeatures exists.
+// picks the kernel from SceneFeatures: the first of LambertSkyFeatures,
+// LambertLightsFeatures, OpaqueEnvFeatures, OpaqueFeatures that covers the
+// scene, else GeneralFeatures (docs/kernels.md). lambert_only swaps the Bsdf
+// for LambertBsdf; light_sampling = false drops next-event estimation;
+// without transmission one offset ray origin per vertex serves the shadow ray
+// and the next segment.
 //
 // Spectral transport (F::has_dispersion and TraceContext::spectral, set when
 // a material is dispersive): each camera sample draws a hero wavelength and
@@ -59,10 +64,6 @@
 // radiance is dropped and the hero alone stands for the sample, weight x 3:
 // SampledWavelengths::to_rgb). The tile kernel converts the result to RGB
 // through the CIE sensor. Without F::has_dispersion none of it is compiled.
-// picks the kernel from SceneFeatures: the first of LambertSkyFeatures,
-// LambertLightsFeatures, OpaqueEnvFeatures, OpaqueFeatures that covers the
-// scene, else GeneralFeatures (docs/kernels.md). lambert_only swaps the Bsdf
-// for LambertBsdf; light_sampling = false drops next-event estimation.
 #pragma once
 
 #include <cstdint>
@@ -409,23 +410,43 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
     }
     ++depth;
 
+    // Where rays leaving this vertex start. Without transmission every ray
+    // that can contribute (a shadow ray with f != 0, the next segment of a
+    // valid sample) leaves on wo's side of the geometric normal (the
+    // light-leak rule of Bsdf and LambertBsdf), so one offset origin serves
+    // both: the one towards wo, computed once.
+    [[maybe_unused]] Vec3 spawn_wo(0.0f);
+    if constexpr (!F::has_transmission) spawn_wo = geometry::Geometry::offset_origin(sp, wo);
+    auto spawn = [&](Vec3 w) {
+      if constexpr (!F::has_transmission) return spawn_wo;
+      else return geometry::Geometry::offset_origin(sp, w);
+    };
+
     // Next-event estimation.
     const bool nee = ctx.strategy == Strategy::Mis || ctx.strategy == Strategy::Light;
     if (F::light_sampling && nee && bsdf.has_non_delta() && !lights.empty()) {
-      const LightSample ls = lights.sample(sp.position, u_light, u_light2);
+      const LightSample ls = lights.sample_kinds<F::has_punctual, F::has_env, F::has_textures>(sp.position, u_light, u_light2);
       if (ls.valid() && !is_black(ls.radiance)) {
-        const Spectrum f = carried(bsdf.eval(wo, ls.wi)) * std::abs(glm::dot(ls.wi, bsdf.frame.n));
+        // (LambertBsdf gives its pdf with f: one side test.)
+        [[maybe_unused]] float pdf_bsdf = 0.0f;
+        Spectrum f_bsdf;
+        if constexpr (F::lambert_only) f_bsdf = bsdf.eval(wo, ls.wi, &pdf_bsdf);
+        else f_bsdf = bsdf.eval(wo, ls.wi);
+        const Spectrum f = carried(f_bsdf) * std::abs(glm::dot(ls.wi, bsdf.frame.n));
         if (!is_black(f)) {
           geometry::Ray shadow;
-          shadow.origin = geometry::Geometry::offset_origin(sp, ls.wi);
+          shadow.origin = spawn(ls.wi);
           shadow.direction = ls.wi;
           shadow.tmin = 0.0f;
           shadow.tmax = std::isfinite(ls.distance) ? ls.distance * (1.0f - kShadowEpsilon)
                                                    : std::numeric_limits<float>::infinity();
           const float T = shadow_transmittance<F>(ctx, shadow, stats);
           if (T > 0.0f) {
-            const float w = ls.delta || ctx.strategy == Strategy::Light ? 1.0f
-                                                                        : power_heuristic(1, ls.pdf, 1, bsdf.pdf(wo, ls.wi));
+            float w = 1.0f;
+            if (!ls.delta && ctx.strategy != Strategy::Light) {
+              if constexpr (!F::lambert_only) pdf_bsdf = bsdf.pdf(wo, ls.wi);
+              w = power_heuristic(1, ls.pdf, 1, pdf_bsdf);
+            }
             Spectrum c = beta * f * carried(ls.radiance) * (T * w / ls.pdf);
             if constexpr (F::has_volumes) {
               if (in_medium) c *= std::isfinite(ls.distance) ? glm::exp(-sigma * ls.distance) : Spectrum(0.0f);
@@ -478,7 +499,7 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
       beta /= q;
     }
 
-    ray.origin = geometry::Geometry::offset_origin(sp, bs.wi);
+    ray.origin = spawn(bs.wi);
     ray.direction = bs.wi;
     ray.tmin = 0.0f;
     ray.tmax = std::numeric_limits<float>::infinity();

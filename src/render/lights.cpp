@@ -290,39 +290,6 @@ float Lights::environment_pdf(Vec3 w) const {
   return sel * (env_map_.width() > 0 ? env_map_.pdf(w) : kInv4Pi);
 }
 
-LightSample Lights::sample_area(int light, Vec3 p, Vec2 u) const {
-  LightSample ls;
-  const AreaLight& a = area_[size_t(payload_[size_t(light)])];
-  if (!(a.area > 0.0f)) return ls;
-  const Vec2 b = sample_uniform_triangle(u);
-  const float b0 = b.x, b1 = b.y, b2 = std::max(0.0f, 1.0f - b.x - b.y);
-  const Vec3 x = a.p0 + b1 * a.e1 + b2 * a.e2;
-  const Vec3 d = x - p;
-  const float r2 = glm::dot(d, d);
-  if (!(r2 > 0.0f) || !std::isfinite(r2)) return ls;  // Guard: the reference point is on the light
-  const float r = std::sqrt(r2);
-  const Vec3 wi = d / r;
-  const float cos_l = -glm::dot(a.n, wi);  // > 0: the front face looks at p
-  if (!a.two_sided && !(cos_l > 0.0f)) return ls;
-  const float c = std::abs(cos_l);
-  if (!(c > 0.0f)) return ls;
-  // Texture coordinates and a lookup only for a textured emission (a
-  // constant one was stored with the light).
-  if (a.textured) {
-    Vec2 uv[2];
-    for (int s = 0; s < 2; ++s) uv[s] = b0 * a.uv0[s] + b1 * a.uv1[s] + b2 * a.uv2[s];
-    ls.radiance = materials_.emission(a.material, uv);
-  } else {
-    ls.radiance = a.radiance;
-  }
-  ls.wi = wi;
-  ls.distance = r;
-  ls.pdf = r2 / (c * a.area);
-  if (!std::isfinite(ls.pdf)) ls.pdf = 0.0f;
-  ls.light = light;
-  return ls;
-}
-
 LightSample Lights::sample_punctual(int light, Vec3 p) const {
   LightSample ls;
   const PunctualLight& l = point_[size_t(payload_[size_t(light)])];

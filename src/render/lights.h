@@ -38,6 +38,7 @@
 
 #include "geometry/geometry.h"
 #include "odraz/math.h"
+#include "odraz/sampling.h"
 #include "odraz/spectrum.h"
 #include "render/distribution.h"
 #include "render/material.h"
@@ -106,6 +107,27 @@ class Lights {
   // Next-event estimation at reference point p: a light chosen with u_select,
   // a point/direction on it with u. Occlusion is not tested here.
   LightSample sample(Vec3 p, float u_select, Vec2 u) const;
+  // The same, compiled for the light kinds a kernel covers (render/
+  // integrator.h; the kernel runs only on scenes without the other kinds:
+  // covers()): with Env = false an area light is sampled inline and anything
+  // else is punctual (with Punctual = false nothing else exists); with
+  // Textured = false no area light has a texture. Same values as sample().
+  template <bool Punctual, bool Env, bool Textured>
+  LightSample sample_kinds(Vec3 p, float u_select, Vec2 u) const {
+    if constexpr (Env) {
+      return sample(p, u_select, u);
+    } else {
+      float sel = 0.0f;
+      const size_t i = selection_.sample_discrete(u_select, &sel);
+      if (!(sel > 0.0f)) return {};
+      LightSample ls;
+      if (!Punctual || kinds_[i] == Kind::Area) ls = sample_area_impl<Textured>(int(i), p, u);
+      else ls = sample_punctual(int(i), p);
+      if (!ls.valid()) return {};
+      ls.pdf *= sel;
+      return ls;
+    }
+  }
 
   // Environment radiance (scale included) in world direction w; 0 without one.
   Spectrum environment_radiance(Vec3 w) const;
@@ -143,7 +165,44 @@ class Lights {
     float cos_outer = 0.0f, inv_cone = 1.0f;  // spot: 1 / (cos_inner - cos_outer)
   };
 
-  LightSample sample_area(int light, Vec3 p, Vec2 u) const;
+  LightSample sample_area(int light, Vec3 p, Vec2 u) const { return sample_area_impl<true>(light, p, u); }
+  // A point on area light `light`, uniform by area (pdf converted to solid
+  // angle: r^2 / (|cos_l| A)); Textured = false: the light's texture is not
+  // looked up (only for scenes without textures).
+  // (Kept out of line: inlined into the path kernels it measured slower.)
+  template <bool Textured>
+  [[gnu::noinline]] LightSample sample_area_impl(int light, Vec3 p, Vec2 u) const {
+    LightSample ls;
+    const AreaLight& a = area_[size_t(payload_[size_t(light)])];
+    if (!(a.area > 0.0f)) return ls;
+    const Vec2 b = sample_uniform_triangle(u);
+    const float b0 = b.x, b1 = b.y, b2 = std::max(0.0f, 1.0f - b.x - b.y);
+    const Vec3 x = a.p0 + b1 * a.e1 + b2 * a.e2;
+    const Vec3 d = x - p;
+    const float r2 = glm::dot(d, d);
+    if (!(r2 > 0.0f) || !std::isfinite(r2)) return ls;  // Guard: the reference point is on the light
+    const float r = std::sqrt(r2);
+    const Vec3 wi = d * (1.0f / r);
+    const float cos_l = -glm::dot(a.n, wi);  // > 0: the front face looks at p
+    if (!a.two_sided && !(cos_l > 0.0f)) return ls;
+    const float c = std::abs(cos_l);
+    if (!(c > 0.0f)) return ls;
+    // Texture coordinates and a lookup only for a textured emission (a
+    // constant one was stored with the light).
+    if (Textured && a.textured) {
+      Vec2 uv[2];
+      for (int s = 0; s < 2; ++s) uv[s] = b0 * a.uv0[s] + b1 * a.uv1[s] + b2 * a.uv2[s];
+      ls.radiance = materials_.emission(a.material, uv);
+    } else {
+      ls.radiance = a.radiance;
+    }
+    ls.wi = wi;
+    ls.distance = r;
+    ls.pdf = r2 / (c * a.area);
+    if (!std::isfinite(ls.pdf)) ls.pdf = 0.0f;
+    ls.light = light;
+    return ls;
+  }
   LightSample sample_punctual(int light, Vec3 p) const;
 
   const Materials& materials_;

@@ -271,8 +271,17 @@ class LambertBsdf {
   float pdf(Vec3 wo, Vec3 wi) const {
     return reflects(wo, wi) ? cosine_hemisphere_pdf(std::abs(glm::dot(wi, frame.n))) : 0.0f;
   }
+  // eval and pdf at once (next-event estimation needs both): one side test.
+  Spectrum eval(Vec3 wo, Vec3 wi, float* pdf_out) const {
+    if (!reflects(wo, wi)) {
+      *pdf_out = 0.0f;
+      return Spectrum(0.0f);
+    }
+    *pdf_out = cosine_hemisphere_pdf(std::abs(glm::dot(wi, frame.n)));
+    return rho * kInvPi;
+  }
   // The sample's wi is in WORLD space (as Bsdf::sample).
-  BsdfSample sample(Vec3 wo, float, Vec2 u) const {
+  [[gnu::always_inline]] BsdfSample sample(Vec3 wo, float, Vec2 u) const {
     const float cos_o = glm::dot(wo, frame.n);
     // Guard: wo in the tangent plane or a black rho gives the empty sample.
     if (cos_o == 0.0f || is_black(rho)) return {};
