@@ -6,19 +6,36 @@
 
 namespace odraz {
 
-// Concentric map of the square onto the unit disk (Shirley & Chiu 1997).
+// (cos a, sin a) for |a| <= pi/4, by their Taylor polynomials to degree 10
+// and 9 (Horner form): the truncation error is below a^11/11! = 1.8e-9 there,
+// so the result is std::cos/std::sin to a few float ulps, without libm's range
+// reduction. Guard: outside [-pi/4, pi/4] (never asked for) the polynomials
+// drift; callers reduce the angle first.
+inline Vec2 cos_sin_quarter(float a) {
+  const float a2 = a * a;
+  const float c = 1.0f - a2 * (1.0f / 2.0f) *
+                             (1.0f - a2 * (1.0f / 12.0f) *
+                                         (1.0f - a2 * (1.0f / 30.0f) * (1.0f - a2 * (1.0f / 56.0f) * (1.0f - a2 * (1.0f / 90.0f)))));
+  const float s =
+      a * (1.0f - a2 * (1.0f / 6.0f) * (1.0f - a2 * (1.0f / 20.0f) * (1.0f - a2 * (1.0f / 42.0f) * (1.0f - a2 * (1.0f / 72.0f)))));
+  return {c, s};
+}
+
+// Concentric map of the square onto the unit disk (Shirley & Chiu 1997):
+//   |x| > |y|:  r = x, theta = pi/4 (y / x)
+//   otherwise:  r = y, theta = pi/2 - pi/4 (x / y)
+// and the point r (cos theta, sin theta). In the second case cos theta =
+// sin a and sin theta = cos a with a = pi/4 (x / y), so both need the sine
+// and cosine of an angle in [-pi/4, pi/4] only (cos_sin_quarter).
 inline Vec2 sample_uniform_disk_concentric(Vec2 u) {
   const Vec2 o = 2.0f * u - Vec2(1.0f);
   if (o.x == 0.0f && o.y == 0.0f) return {0.0f, 0.0f};
-  float r, theta;
   if (std::abs(o.x) > std::abs(o.y)) {
-    r = o.x;
-    theta = kPiOver4 * (o.y / o.x);
-  } else {
-    r = o.y;
-    theta = kPiOver2 - kPiOver4 * (o.x / o.y);
+    const Vec2 cs = cos_sin_quarter(kPiOver4 * (o.y / o.x));
+    return o.x * cs;
   }
-  return r * Vec2(std::cos(theta), std::sin(theta));
+  const Vec2 cs = cos_sin_quarter(kPiOver4 * (o.x / o.y));
+  return o.y * Vec2(cs.y, cs.x);
 }
 
 // Cosine-weighted hemisphere (z >= 0): pdf = cos(theta) / pi (Malley's method).

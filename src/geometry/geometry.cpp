@@ -114,6 +114,10 @@ struct Geometry::Impl {
     float area = 0.0f;  // world area
     double A = 0.0;     // max over vertices and coordinates of |w_i|: the error bound's magnitude term
     double k[3] = {-1.0, -1.0, -1.0};  // 0.25 |edge_i| / |cross|, so that lo_i = err k_i; < 0: lo_i = 1
+    // Flat shading: the three vertex normals are the same vector, so the
+    // interpolated shading normal is that vector, normalised (ns); the
+    // interpolation is skipped. ns = 0: interpolate.
+    Vec3 ns{0.0f};
   };
   // One primitive of a flattened mesh.
   struct FlatPrim {
@@ -305,6 +309,13 @@ struct Geometry::Impl {
         const glm::dvec3 ng = c * inst.det_sign;
         ft.area = float(0.5 * cross_len);
         if (cross_len > 0.0 && std::isfinite(cross_len)) ft.ng = safe_normalize(Vec3(ng / cross_len), Vec3(0.0f));
+        if (!fp.world_normals.empty()) {
+          const Vec3& n0 = fp.world_normals[prim.indices[3 * t]];
+          if (n0 == fp.world_normals[prim.indices[3 * t + 1]] && n0 == fp.world_normals[prim.indices[3 * t + 2]]) {
+            const float l = glm::length(n0);
+            if (l > 0.0f && std::isfinite(l)) ft.ns = n0 / l;
+          }
+        }
       }
 
       GeometryHandle geometry_handle(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
@@ -655,7 +666,8 @@ SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangen
   }
   const double b0 = 1.0 - b1 - b2;
   const double b[3] = {b0, b1, b2};
-  const Vec3 fallback = -safe_normalize(ray.direction);  // Guard: degenerate triangle faces the ray
+  // Guard: a degenerate triangle faces the ray (computed only when needed).
+  auto fallback = [&ray] { return -safe_normalize(ray.direction); };
   const size_t nv = prim.positions.size();
   bool shading_done = false;
 
@@ -667,14 +679,18 @@ SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangen
     const glm::dvec3 P = b0 * w0 + b1 * w1 + b2 * w2;
     const double err = gamma(16) * (ft.A + max_abs(P));  // kappa = 1
     sp.error = float(err);
+    // (k_i is finite or -1, so lo_i is finite whenever err is.)
+    const bool err_finite = std::isfinite(err);
     double lo[3];
-    for (int i = 0; i < 3; ++i) lo[i] = ft.k[i] >= 0.0 ? err * ft.k[i] : 1.0;
-    for (int i = 0; i < 3; ++i) lo[i] = std::isfinite(lo[i]) ? lo[i] : 1.0;
+    for (int i = 0; i < 3; ++i) lo[i] = ft.k[i] >= 0.0 && err_finite ? err * ft.k[i] : 1.0;
     sp.position = Vec3(position_inside(b, w0, w1, w2, P, lo));
     sp.area = ft.area;
-    sp.geometric_normal = ft.ng != Vec3(0.0f) ? ft.ng : fallback;
+    sp.geometric_normal = ft.ng != Vec3(0.0f) ? ft.ng : fallback();
     sp.shading_normal = sp.geometric_normal;
-    if (!fp.world_normals.empty()) {
+    if (ft.ns != Vec3(0.0f)) {
+      sp.shading_normal = ft.ns;  // flat shading (FlatTri::ns)
+      shading_done = true;
+    } else if (!fp.world_normals.empty()) {
       // Vertex normals already mapped by the inverse-transpose (linear, so
       // interpolating after mapping is the same as before).
       const Vec3 n = float(b0) * fp.world_normals[i0] + float(b1) * fp.world_normals[i1] +
@@ -719,8 +735,9 @@ SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangen
     glm::dvec3 ng = glm::cross(w1 - w0, w2 - w0) * inst.det_sign;
     const double len = glm::length(ng);
     sp.area = float(0.5 * len);
-    sp.geometric_normal = (len > 0.0 && std::isfinite(len)) ? Vec3(ng / len) : fallback;
-    sp.geometric_normal = safe_normalize(sp.geometric_normal, fallback);
+    const Vec3 fb = fallback();
+    sp.geometric_normal = (len > 0.0 && std::isfinite(len)) ? Vec3(ng / len) : fb;
+    sp.geometric_normal = safe_normalize(sp.geometric_normal, fb);
     sp.shading_normal = sp.geometric_normal;
   }
 

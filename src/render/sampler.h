@@ -164,13 +164,13 @@ class SobolSampler {
   // dimension 1 is read from the bit-reversed table, the index's reversal is
   // kept from start_pixel_sample), which gives the same bits with half the
   // reversals (SamplerTest checks the identity).
-  float get_1d() {
+  [[gnu::always_inline]] float get_1d() {
     const uint64_t h = mix64(pixel_ ^ (uint64_t(slot_++) * 0x9e3779b97f4a7c15ULL));
     const uint32_t i = shuffled_index(h);
     return sobol::to_unit_float(sobol::reverse_bits(sobol::laine_karras_permutation(i, uint32_t(h))));
   }
 
-  Vec2 get_2d() {
+  [[gnu::always_inline]] Vec2 get_2d() {
     const uint64_t h = mix64(pixel_ ^ (uint64_t(slot_++) * 0x9e3779b97f4a7c15ULL));
     const uint32_t i = shuffled_index(h);
     const uint32_t sx = uint32_t(h), sy = sobol::mix32(uint32_t(h) ^ uint32_t(h >> 32));

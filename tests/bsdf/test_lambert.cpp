@@ -1,4 +1,9 @@
 #include <odraz/lobes/lambert.h>
+#include <odraz/rng.h>
+#include <odraz/sampling.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "bsdf/lobe_checks.h"
 
@@ -36,4 +41,31 @@ TEST(Lambert, ChiSquare) {
 TEST(Lambert, HardCases) {
   lobetest::expect_finite_everywhere(Lambert{Spectrum(0.5f)}, "lambert");
   lobetest::expect_finite_everywhere(Lambert{Spectrum(0.0f)}, "lambert rho=0");
+}
+
+// The concentric map's sine and cosine come from polynomials on [-pi/4, pi/4]
+// (odraz/sampling.h, cos_sin_quarter); their truncation error there is below
+// 1.8e-9, so against double-precision trig the error is float rounding only:
+// asserted below 3e-7 (about 4 ulp of values up to 1) on 100001 angles, and
+// the map itself against the textbook formula evaluated in double.
+TEST(Lambert, ConcentricMapTrigMatchesLibm) {
+  double worst = 0.0;
+  for (int i = 0; i <= 100000; ++i) {
+    const float a = float(-kPiOver4 + kPiOver2 * double(i) / 100000.0);
+    const Vec2 cs = cos_sin_quarter(a);
+    worst = std::max({worst, std::abs(double(cs.x) - std::cos(double(a))), std::abs(double(cs.y) - std::sin(double(a)))});
+  }
+  EXPECT_LT(worst, 3e-7);
+  Pcg32 rng(7, 1);
+  double worst_map = 0.0;
+  for (int i = 0; i < 100000; ++i) {
+    const Vec2 u = rng.next_vec2();
+    const Vec2 d = sample_uniform_disk_concentric(u);
+    const double ox = 2.0 * u.x - 1.0, oy = 2.0 * u.y - 1.0;
+    double r, theta;
+    if (std::abs(ox) > std::abs(oy)) r = ox, theta = kPiOver4 * (oy / ox);
+    else r = oy, theta = kPiOver2 - kPiOver4 * (ox / oy);
+    worst_map = std::max({worst_map, std::abs(d.x - r * std::cos(theta)), std::abs(d.y - r * std::sin(theta))});
+  }
+  EXPECT_LT(worst_map, 1e-6);
 }
