@@ -2,7 +2,7 @@
 // general kernel's, at equal samples, per scene; a plain main() program.
 //
 //   build/release/bench/bench_kernels [--width N] [--height N] [--spp N] [--threads N] [--repeats N]
-//                                     [--procedural]
+//                                     [--procedural] [--only SUBSTRING]
 //
 // Scenes: every scenes/*.gltf of the repository, plus a procedural stand-in
 // for the whiteout scene (all-Lambert snow under a uniform sky) when
@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.h"
 #include "common/error.h"
 #include "geometry/geometry.h"
 #include "render/procedural.h"
@@ -31,27 +32,22 @@
 
 namespace {
 
-#ifdef ODRAZ_SOURCE_DIR
-const std::string kSourceDir = ODRAZ_SOURCE_DIR;
-#else
-const std::string kSourceDir = [] {
-  std::string f = __FILE__;
-  const size_t slash = f.find_last_of('/');
-  return slash == std::string::npos ? std::string("..") : f.substr(0, slash) + "/..";
-}();
-#endif
+using odraz::bench::kSourceDir;
+using odraz::bench::median;
+using odraz::bench::process_cpu_seconds;
 
 using namespace odraz;
 
 struct Options {
   int width = 192, height = 192, spp = 16, threads = 2, repeats = 5;
   bool procedural = false;
+  std::string only;  // --only: scenes whose name contains it
 };
 
 [[noreturn]] void usage(const char* msg) {
   std::fprintf(stderr,
                "bench_kernels: %s\nusage: bench_kernels [--width N] [--height N] [--spp N] [--threads N] "
-               "[--repeats N] [--procedural]\n",
+               "[--repeats N] [--procedural] [--only SUBSTRING]\n",
                msg);
   std::exit(2);
 }
@@ -61,12 +57,7 @@ Options parse(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto integer = [&]() {
-      if (i + 1 >= argc) usage(("missing value after " + a).c_str());
-      const char* v = argv[++i];
-      char* end = nullptr;
-      const long x = std::strtol(v, &end, 10);
-      if (end == v || *end || x < 1 || x > (1 << 20)) usage((a + ": bad value '" + v + "'").c_str());
-      return int(x);
+      return bench::integer_flag(argc, argv, &i, 1, 1 << 20, [](const std::string& m) { usage(m.c_str()); });
     };
     if (a == "--width") o.width = integer();
     else if (a == "--height") o.height = integer();
@@ -74,21 +65,13 @@ Options parse(int argc, char** argv) {
     else if (a == "--threads") o.threads = integer();
     else if (a == "--repeats") o.repeats = integer();
     else if (a == "--procedural") o.procedural = true;
+    else if (a == "--only") {
+      if (i + 1 >= argc) usage("missing value after --only");
+      o.only = argv[++i];
+    }
     else usage(a == "--help" || a == "-h" ? "help" : ("unknown option " + a).c_str());
   }
   return o;
-}
-
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 struct Named {
@@ -134,6 +117,7 @@ int main(int argc, char** argv) {
     std::printf("| scene | kernel | general (s) | specialised (s) | ratio (wall) | ratio (CPU) |\n");
     std::printf("| --- | --- | --- | --- | --- | --- |\n");
     for (const Named& n : scenes) {
+      if (!opt.only.empty() && n.name.find(opt.only) == std::string::npos) continue;
       const geometry::Geometry geo(n.scene);
       render::RenderSettings rs;
       rs.width = opt.width;

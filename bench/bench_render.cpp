@@ -44,26 +44,18 @@
 #include <thread>
 #include <vector>
 
+#include "bench_util.h"
 #include "common/error.h"
 #include "geometry/geometry.h"
 #include "render/renderer.h"
 #include "scene/gltf_loader.h"
 #include "scene/scene.h"
 
-// The default scene: ODRAZ_SOURCE_DIR when the build defines it, else found
-// from this file's own path (CMake compiles it by absolute path), bench/..
 namespace {
 
-#ifdef ODRAZ_SOURCE_DIR
-const std::string kSourceDir = ODRAZ_SOURCE_DIR;
-#else
-const std::string kSourceDir = [] {
-  std::string f = __FILE__;
-  const size_t slash = f.find_last_of('/');
-  return slash == std::string::npos ? std::string("..") : f.substr(0, slash) + "/..";
-}();
-#endif
-
+using odraz::bench::kSourceDir;
+using odraz::bench::median;
+using odraz::bench::process_cpu_seconds;
 using namespace odraz;
 using Clock = std::chrono::steady_clock;
 
@@ -94,11 +86,7 @@ Options parse(int argc, char** argv) {
       return argv[++i];
     };
     auto integer = [&](int lo) {
-      const char* v = next();
-      char* end = nullptr;
-      const long x = std::strtol(v, &end, 10);
-      if (end == v || *end || x < lo || x > (1 << 24)) usage((a + ": bad value '" + v + "'").c_str());
-      return int(x);
+      return bench::integer_flag(argc, argv, &i, lo, 1 << 24, [](const std::string& m) { usage(m.c_str()); });
     };
     if (a == "--scene") o.scene = next();
     else if (a == "--width") o.width = integer(1);
@@ -115,19 +103,6 @@ Options parse(int argc, char** argv) {
     else usage(("unknown option " + a).c_str());
   }
   return o;
-}
-
-// CPU seconds used by the whole process (all threads) so far.
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // Wall seconds per query when `threads` threads each trace all of `rays`
