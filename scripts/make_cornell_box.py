@@ -47,12 +47,13 @@ Usage: /usr/bin/python3 scripts/make_cornell_box.py [output.gltf]
 Standard library only. The output is deterministic (same bytes every run).
 """
 
-import base64
 import json
 import math
 import os
 import struct
 import sys
+
+from gltf_util import Buffers, cross, dot, f32, normalize, sub
 
 MM = 0.001  # millimetres to metres
 
@@ -88,23 +89,6 @@ LIGHT_RHO = (0.78, 0.78, 0.78)
 RADIANCE = (17.0, 12.0, 4.0)
 
 
-def sub(a, b):
-    return tuple(x - y for x, y in zip(a, b))
-
-
-def cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def dot(a, b):
-    return sum(x * y for x, y in zip(a, b))
-
-
-def normalize(a):
-    n = math.sqrt(dot(a, a))
-    return tuple(x / n for x in a)
-
-
 def centroid(points):
     return tuple(sum(p[i] for p in points) / len(points) for i in range(3))
 
@@ -135,17 +119,10 @@ def check_red_on_the_left():
         sys.exit("make_cornell_box: the red wall is not on the left of the image")
 
 
-class Builder:
+class Builder(Buffers):
     def __init__(self):
-        self.bin = bytearray()
-        self.views, self.accessors, self.meshes, self.nodes = [], [], [], []
-
-    def _view(self, data, target):
-        while len(self.bin) % 4:
-            self.bin.append(0)
-        self.views.append({"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data), "target": target})
-        self.bin += data
-        return len(self.views) - 1
+        super().__init__()
+        self.meshes, self.nodes = [], []
 
     def mesh(self, name, quads, material):
         """One primitive: each quad as two triangles (v0 v1 v2, v0 v2 v3)
@@ -164,8 +141,8 @@ class Builder:
         lo = [min(p[i] for p in pos) for i in range(3)]
         hi = [max(p[i] for p in pos) for i in range(3)]
         # min/max as the float32 values actually stored.
-        lo = [struct.unpack("<f", struct.pack("<f", x))[0] for x in lo]
-        hi = [struct.unpack("<f", struct.pack("<f", x))[0] for x in hi]
+        lo = [f32(x) for x in lo]
+        hi = [f32(x) for x in hi]
         a_pos = self._accessor(self._view(pos_bytes, 34962), 5126, len(pos), "VEC3", lo, hi)
         a_nrm = self._accessor(self._view(nrm_bytes, 34962), 5126, len(nrm), "VEC3")
         a_idx = self._accessor(self._view(idx_bytes, 34963), 5123, len(idx), "SCALAR")
@@ -175,13 +152,6 @@ class Builder:
                             "material": material}],
         })
         self.nodes.append({"name": name, "mesh": len(self.meshes) - 1})
-
-    def _accessor(self, view, ctype, count, typ, lo=None, hi=None):
-        a = {"bufferView": view, "componentType": ctype, "count": count, "type": typ}
-        if lo is not None:
-            a["min"], a["max"] = lo, hi
-        self.accessors.append(a)
-        return len(self.accessors) - 1
 
 
 def lambert(name, rho, emissive=None):
@@ -226,8 +196,6 @@ def build():
     b.nodes.append({"name": "cornell-camera", "camera": 0, "rotation": [0.0, 1.0, 0.0, 0.0],
                     "translation": [round(x * MM, 7) for x in CAMERA_POS]})
 
-    while len(b.bin) % 4:
-        b.bin.append(0)
     return {
         "asset": {"version": "2.0", "generator": "odraz scripts/make_cornell_box.py",
                   "copyright": "Geometry and camera: Cornell Program of Computer Graphics, Cornell Box Data"},
@@ -240,8 +208,7 @@ def build():
         "materials": materials,
         "accessors": b.accessors,
         "bufferViews": b.views,
-        "buffers": [{"byteLength": len(b.bin),
-                     "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(b.bin)).decode("ascii")}],
+        "buffers": [b.buffer()],
     }
 
 

@@ -41,12 +41,13 @@ Usage: /usr/bin/python3 scripts/make_prism_scene.py [output.gltf]
 Standard library only; the output is deterministic.
 """
 
-import base64
 import json
 import math
 import os
 import struct
 import sys
+
+from gltf_util import Buffers, add, cross, dot, f32, normalize, scale, sub
 
 N_D, ABBE = 1.62, 36.0
 DISPERSION = 20.0 / ABBE
@@ -66,31 +67,6 @@ def cauchy(lam):
     lf, lc, ld = 486.1, 656.3, 587.6
     b = (N_D - 1.0) / (ABBE * (1.0 / lf ** 2 - 1.0 / lc ** 2))
     return max(N_D - b / ld ** 2 + b / lam ** 2, 1.0)
-
-
-def add(a, b):
-    return tuple(x + y for x, y in zip(a, b))
-
-
-def scale(a, s):
-    return tuple(x * s for x in a)
-
-
-def sub(a, b):
-    return tuple(x - y for x, y in zip(a, b))
-
-
-def cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def dot(a, b):
-    return sum(x * y for x, y in zip(a, b))
-
-
-def normalize(a):
-    n = math.sqrt(dot(a, a))
-    return tuple(x / n for x in a)
 
 
 def direction(phi):
@@ -213,24 +189,10 @@ def trace2(o, d, solids, lam):
     return None
 
 
-class Builder:
+class Builder(Buffers):
     def __init__(self):
-        self.bin = bytearray()
-        self.views, self.accessors, self.meshes, self.nodes = [], [], [], []
-
-    def _view(self, data, target):
-        while len(self.bin) % 4:
-            self.bin.append(0)
-        self.views.append({"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data), "target": target})
-        self.bin += data
-        return len(self.views) - 1
-
-    def _accessor(self, view, ctype, count, typ, lo=None, hi=None):
-        a = {"bufferView": view, "componentType": ctype, "count": count, "type": typ}
-        if lo is not None:
-            a["min"], a["max"] = lo, hi
-        self.accessors.append(a)
-        return len(self.accessors) - 1
+        super().__init__()
+        self.meshes, self.nodes = [], []
 
     def mesh(self, name, polygons, material):
         """One primitive, flat shaded (no normals): each polygon (3 or 4
@@ -238,7 +200,7 @@ class Builder:
         pos, idx = [], []
         for poly in polygons:
             base = len(pos)
-            pos += [tuple(float(struct.unpack("<f", struct.pack("<f", x))[0]) for x in p) for p in poly]
+            pos += [tuple(f32(x) for x in p) for p in poly]
             for k in range(1, len(poly) - 1):
                 idx += [base, base + k, base + k + 1]
         pos_bytes = b"".join(struct.pack("<3f", *p) for p in pos)
@@ -423,8 +385,7 @@ def build():
         "materials": materials,
         "accessors": b.accessors,
         "bufferViews": b.views,
-        "buffers": [{"byteLength": len(b.bin),
-                     "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(b.bin)).decode("ascii")}],
+        "buffers": [b.buffer()],
     }
     L["screen_distance"] = screen_distance
     L["focus"] = f

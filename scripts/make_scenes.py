@@ -26,7 +26,6 @@ Usage: /usr/bin/python3 scripts/make_scenes.py [OUTPUT_DIR]   (default: scenes/)
 Standard library only; deterministic output.
 """
 
-import base64
 import json
 import math
 import os
@@ -34,36 +33,9 @@ import re
 import struct
 import sys
 
-# ---------------------------------------------------------------- vectors --
+from gltf_util import Buffers, add, cross, dot, f32, normalize, scale, sub
 
-
-def add(a, b):
-    return tuple(x + y for x, y in zip(a, b))
-
-
-def sub(a, b):
-    return tuple(x - y for x, y in zip(a, b))
-
-
-def mul(a, s):
-    return tuple(x * s for x in a)
-
-
-def dot(a, b):
-    return sum(x * y for x, y in zip(a, b))
-
-
-def cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def normalize(a):
-    n = math.sqrt(dot(a, a))
-    return tuple(x / n for x in a)
-
-
-def f32(x):
-    return struct.unpack("<f", struct.pack("<f", x))[0]
+# -------------------------------------------------------------- rotations --
 
 
 def quat_from_matrix(c0, c1, c2):
@@ -93,7 +65,7 @@ def look_rotation(eye, target, up=(0.0, 1.0, 0.0)):
     f = normalize(sub(target, eye))
     r = normalize(cross(f, up))
     u = cross(r, f)
-    return quat_from_matrix(r, u, mul(f, -1.0))
+    return quat_from_matrix(r, u, scale(f, -1.0))
 
 
 def quat_about_y(deg):
@@ -183,7 +155,7 @@ def sphere(center, radius, slices=32, stacks=16):
         for j in range(slices + 1):
             ph = 2 * math.pi * j / slices
             n = (math.sin(th) * math.sin(ph), math.cos(th), math.sin(th) * math.cos(ph))
-            row.append(m.vertex(add(center, mul(n, radius)), n, None, (j / slices, i / stacks)))
+            row.append(m.vertex(add(center, scale(n, radius)), n, None, (j / slices, i / stacks)))
         rows.append(row)
     for i in range(stacks):
         for j in range(slices):
@@ -286,10 +258,10 @@ def checker(size, tiles, y=0.0):
 # ------------------------------------------------------------------ builder --
 
 
-class Gltf:
+class Gltf(Buffers):
     def __init__(self, generator_note):
-        self.bin = bytearray()
-        self.views, self.accessors, self.meshes, self.nodes = [], [], [], []
+        super().__init__()
+        self.meshes, self.nodes = [], []
         self.materials, self.cameras, self.lights, self.scenes = [], [], [], []
         self.used = {"ODRAZ_materials_bsdf"}
         self.note = generator_note
@@ -303,20 +275,6 @@ class Gltf:
             if "KHR_materials_emissive_strength" in m.get("extensions", {}):
                 self.used.add("KHR_materials_emissive_strength")
         return self._mat_index[key]
-
-    def _view(self, data, target):
-        while len(self.bin) % 4:
-            self.bin.append(0)
-        self.views.append({"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data), "target": target})
-        self.bin += data
-        return len(self.views) - 1
-
-    def _accessor(self, view, ctype, count, typ, lo=None, hi=None):
-        a = {"bufferView": view, "componentType": ctype, "count": count, "type": typ}
-        if lo is not None:
-            a["min"], a["max"] = lo, hi
-        self.accessors.append(a)
-        return len(self.accessors) - 1
 
     def mesh(self, name, mesh, material):
         """Adds a glTF mesh (one primitive); returns its index."""
@@ -385,8 +343,6 @@ class Gltf:
         self.scenes.append(s)
 
     def document(self):
-        while len(self.bin) % 4:
-            self.bin.append(0)
         doc = {
             "asset": {"version": "2.0", "generator": "odraz scripts/make_scenes.py (%s)" % self.note},
             "extensionsUsed": sorted(self.used),
@@ -397,8 +353,7 @@ class Gltf:
             "materials": self.materials,
             "accessors": self.accessors,
             "bufferViews": self.views,
-            "buffers": [{"byteLength": len(self.bin),
-                         "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(self.bin)).decode()}],
+            "buffers": [self.buffer()],
         }
         if self.cameras:
             doc["cameras"] = self.cameras
@@ -708,7 +663,7 @@ def whiteout(sun):
         # Sun 8 degrees above the horizon, from the left.
         e, az = math.radians(8.0), math.radians(-70.0)
         d = (math.cos(e) * math.sin(az), math.sin(e), math.cos(e) * math.cos(az))
-        nodes.append(g.light("low-sun", "directional", (1.0, 0.85, 0.7), 8.0, position=mul(d, 50.0),
+        nodes.append(g.light("low-sun", "directional", (1.0, 0.85, 0.7), 8.0, position=scale(d, 50.0),
                              towards=(0.0, 0.0, 0.0)))
         g.scene("whiteout-sun", nodes, {"radiance": [0.12, 0.18, 0.30]})
     else:
