@@ -109,7 +109,9 @@ int main(int argc, char** argv) {
       scenes.push_back({"cornell box, point light (procedural)", proc::cornell_point_light()});
       scenes.push_back({"glossy under sky (procedural)", proc::glossy_under_sky()});
       scenes.push_back({"cornell mirror + glossy (procedural)", proc::cornell_mirror_glossy()});
+      scenes.push_back({"cornell clear glass (procedural)", proc::cornell_clear_glass()});
       scenes.push_back({"cornell glass (procedural)", proc::cornell_glass()});
+      scenes.push_back({"cornell see-through block (procedural)", proc::cornell_alpha()});
     }
     std::printf("settings: %dx%d, %d spp, %d threads, sobol, box filter, max depth 64, rr depth 5, %d alternating "
                 "runs per kernel (median)\n\n",

@@ -290,6 +290,8 @@ const char* to_string(KernelId k) {
     case KernelId::LambertLights: return "lambert-lights";
     case KernelId::OpaqueEnv: return "opaque-env";
     case KernelId::Opaque: return "opaque";
+    case KernelId::Transmission: return "transmission";
+    case KernelId::TransmissionVolume: return "transmission-volume";
     case KernelId::Debug: return "debug";
   }
   return "?";
@@ -311,6 +313,8 @@ KernelId choose_kernel(IntegratorKind kind, const SceneFeatures& features, Kerne
   if (covers<LambertLightsFeatures>(features)) return KernelId::LambertLights;
   if (covers<OpaqueEnvFeatures>(features)) return KernelId::OpaqueEnv;
   if (covers<OpaqueFeatures>(features)) return KernelId::Opaque;
+  if (covers<TransmissionFeatures>(features)) return KernelId::Transmission;
+  if (covers<TransmissionVolumeFeatures>(features)) return KernelId::TransmissionVolume;
   return KernelId::General;
 }
 
@@ -323,6 +327,8 @@ TileKernel kernel_for_sampler(KernelId id) {
     case KernelId::LambertLights: return &path_tile<LambertLightsFeatures, S>;
     case KernelId::OpaqueEnv: return &path_tile<OpaqueEnvFeatures, S>;
     case KernelId::Opaque: return &path_tile<OpaqueFeatures, S>;
+    case KernelId::Transmission: return &path_tile<TransmissionFeatures, S>;
+    case KernelId::TransmissionVolume: return &path_tile<TransmissionVolumeFeatures, S>;
     case KernelId::Debug: return &debug_tile<S>;
     case KernelId::General: break;
   }

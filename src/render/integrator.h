@@ -46,8 +46,9 @@
 // type, so a kernel specialised for a scene compiles away what the scene does
 // not use; no virtual call or std::function per sample. select_kernel()
 // picks the kernel from SceneFeatures: the first of LambertSkyFeatures,
-// LambertLightsFeatures, OpaqueEnvFeatures, OpaqueFeatures that covers the
-// scene, else GeneralFeatures (docs/kernels.md). lambert_only swaps the Bsdf
+// LambertLightsFeatures, OpaqueEnvFeatures, OpaqueFeatures,
+// TransmissionFeatures, TransmissionVolumeFeatures that covers the scene,
+// else GeneralFeatures (alpha or dispersion; docs/kernels.md). lambert_only swaps the Bsdf
 // for LambertBsdf; light_sampling = false drops next-event estimation;
 // without transmission one offset ray origin per vertex serves the shadow ray
 // and the next segment.
@@ -174,6 +175,15 @@ struct OpaqueEnvFeatures : GeneralFeatures {
 // Any opaque scene: every lobe and light, no transmission, volume, alpha or dispersion.
 struct OpaqueFeatures : GeneralFeatures {
   static constexpr bool has_transmission = false, has_volumes = false, has_alpha = false, has_dispersion = false;
+};
+// Transmission (smooth or rough dielectrics, thin-walled), every lobe and
+// light; no volume absorption, alpha or dispersion.
+struct TransmissionFeatures : GeneralFeatures {
+  static constexpr bool has_volumes = false, has_alpha = false, has_dispersion = false;
+};
+// The same with Beer-Lambert absorption inside dielectrics (KHR_materials_volume).
+struct TransmissionVolumeFeatures : GeneralFeatures {
+  static constexpr bool has_alpha = false, has_dispersion = false;
 };
 
 // A kernel compiled for F may render a scene only if it covers its features.
@@ -563,7 +573,7 @@ TileKernel select_kernel(SamplerKind sampler, IntegratorKind kind, const SceneFe
 
 // The compiled kernels by name: the general one, the specialisations above,
 // and the debug views' (albedo, normal, depth).
-enum class KernelId { General, LambertSky, LambertLights, OpaqueEnv, Opaque, Debug };
+enum class KernelId { General, LambertSky, LambertLights, OpaqueEnv, Opaque, Transmission, TransmissionVolume, Debug };
 const char* to_string(KernelId k);
 // `auto` picks the most specialised kernel that covers the scene; `general`
 // forces the general one (comparison, debugging).

@@ -290,6 +290,30 @@ inline scene::Scene cornell_glass() {
   return s;
 }
 
+// The same glass ball without absorption (KHR_materials_volume with an
+// infinite attenuation distance): refraction and total internal reflection,
+// no Beer-Lambert (the `transmission` kernel).
+inline scene::Scene cornell_clear_glass() {
+  scene::Scene s = cornell_glass();
+  s.materials.back().attenuation_distance = 0.0f;
+  s.materials.back().attenuation_color = Spectrum(1.0f);
+  return s;
+}
+
+// The Cornell box with a half-transparent short block: alphaMode BLEND,
+// alpha 0.5 on a copy of the white material (see-through surfaces, which only
+// the general kernel handles).
+inline scene::Scene cornell_alpha() {
+  scene::Scene s = cornell_box();
+  scene::Material m = s.materials.at(0);
+  m.alpha = 0.5f;
+  m.alpha_mode = scene::AlphaMode::Blend;
+  const int a = add_material(s, m);
+  // The short block is the last mesh cornell_box() adds.
+  for (scene::Primitive& p : s.meshes.back().primitives) p.material = a;
+  return s;
+}
+
 // ---- study stand-ins (odraz study builtin:NAME) ---------------------------
 // Small scenes for the accuracy-versus-time study, one per kind of light
 // transport, lit by an area light (plus a dim sky) so every strategy can

@@ -143,7 +143,9 @@ std::vector<Case> procedural_cases() {
   c.push_back({"cornell box, point light", proc::cornell_point_light(), KernelId::LambertLights, -1});
   c.push_back({"glossy under sky", proc::glossy_under_sky(), KernelId::OpaqueEnv, -1});
   c.push_back({"cornell mirror + glossy", proc::cornell_mirror_glossy(), KernelId::Opaque, -1});
-  c.push_back({"cornell glass", proc::cornell_glass(), KernelId::General, -1});
+  c.push_back({"cornell clear glass", proc::cornell_clear_glass(), KernelId::Transmission, -1});
+  c.push_back({"cornell glass", proc::cornell_glass(), KernelId::TransmissionVolume, -1});
+  c.push_back({"cornell box, see-through block", proc::cornell_alpha(), KernelId::General, -1});
   return c;
 }
 
