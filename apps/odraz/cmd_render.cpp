@@ -279,20 +279,30 @@ int cmd_render(int argc, char** argv) {
   const geometry::Geometry geometry(scene);
 
   // ---- checkpoint / resume -------------------------------------------------------
-  // The scene's fingerprint: a hash of the scene file's bytes and of the
-  // options that change the scene after loading (the files its URIs name are
-  // not hashed: docs/robustness.md).
+  // The scene's fingerprint: hashes of the scene file's bytes, of what was
+  // loaded from it and the files it names (Scene::content_hash: geometry and
+  // textures, so an edited .bin or image changes it), of the environment
+  // map's and measured-BRDF files' bytes, and the options that change the
+  // scene after loading (docs/robustness.md).
   std::optional<render::Checkpoint> resumed;
   std::string checkpoint_key;
   if (resume || checkpoint_every > 0.0) {
-    std::ifstream sf(scene_path, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(sf)), std::istreambuf_iterator<char>());
-    std::string fp = std::to_string(render::fnv1a(bytes.data(), bytes.size())) + " scene " +
-                     std::to_string(lo.scene_index);
+    auto file_hash = [](const std::string& path) {
+      std::ifstream f(path, std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      return std::to_string(fnv1a(bytes.data(), bytes.size()));
+    };
+    std::string fp = file_hash(scene_path) + " scene " + std::to_string(lo.scene_index) + " content " +
+                     std::to_string(scene.content_hash());
     const scene::Environment& e = scene.environment;
     fp += " env " + std::to_string(int(e.type)) + " " + e.map_path + " " + std::to_string(e.scale) + " " +
           std::to_string(e.rotation_deg) + " " + std::to_string(e.radiance.x) + "," + std::to_string(e.radiance.y) +
           "," + std::to_string(e.radiance.z);
+    if (e.type == scene::Environment::Type::Map) fp += " map " + file_hash(e.map_path);
+    for (const scene::Material& m : scene.materials) {
+      const auto it = m.lobe_params.find("file");
+      if (m.lobe == "measured" && it != m.lobe_params.end()) fp += " measured " + file_hash(it->second.text);
+    }
     checkpoint_key = render::checkpoint_key(rs, fp);
   }
   if (resume) {

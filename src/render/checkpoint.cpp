@@ -20,12 +20,6 @@ constexpr char kMagic[8] = {'O', 'D', 'R', 'A', 'Z', 'C', 'K', 'P'};
 constexpr uint32_t kVersion = 1;
 }  // namespace
 
-uint64_t fnv1a(const void* data, size_t n, uint64_t h) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  return h;
-}
-
 std::string checkpoint_key(const RenderSettings& s, const std::string& scene_fingerprint) {
   std::ostringstream k;
   k << "scene=" << scene_fingerprint << "\n"

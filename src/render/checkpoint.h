@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/hash.h"
 #include "render/film.h"
 #include "render/renderer.h"
 
@@ -43,7 +44,7 @@ void write_checkpoint(const std::string& path, const std::string& key, const Fil
 // `expected_key`).
 Checkpoint read_checkpoint(const std::string& path, const std::string& expected_key);
 
-// FNV-1a, 64 bit: h = (h ^ byte) * 1099511628211, from 14695981039346656037.
-uint64_t fnv1a(const void* data, size_t n, uint64_t h = 14695981039346656037ull);
+// (The file's checksum is odraz::fnv1a, common/hash.h.)
+using odraz::fnv1a;
 
 }  // namespace odraz::render

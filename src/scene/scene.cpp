@@ -4,7 +4,43 @@
 
 #include "scene/scene.h"
 
+#include "common/hash.h"
+
 namespace odraz::scene {
+
+namespace {
+template <class T>
+uint64_t hash_vector(const std::vector<T>& v, uint64_t h) {
+  const uint64_t n = v.size();
+  h = fnv1a(&n, sizeof n, h);  // the length too: [a][bc] and [ab][c] differ
+  return v.empty() ? h : fnv1a(v.data(), v.size() * sizeof(T), h);
+}
+}  // namespace
+
+uint64_t Scene::content_hash() const {
+  uint64_t h = kFnvOffset;
+  for (const Mesh& m : meshes) {
+    for (const Primitive& p : m.primitives) {
+      h = hash_vector(p.positions, h);
+      h = hash_vector(p.normals, h);
+      h = hash_vector(p.tangents, h);
+      h = hash_vector(p.texcoords[0], h);
+      h = hash_vector(p.texcoords[1], h);
+      h = hash_vector(p.indices, h);
+      h = fnv1a(&p.material, sizeof p.material, h);
+    }
+  }
+  for (const Instance& i : instances) {
+    h = fnv1a(&i.mesh, sizeof i.mesh, h);
+    h = fnv1a(&i.object_to_world, sizeof i.object_to_world, h);
+  }
+  for (const Image& im : images) {
+    const int dims[3] = {im.width, im.height, im.channels};
+    h = fnv1a(dims, sizeof dims, h);
+    h = hash_vector(im.texels, h);
+  }
+  return h;
+}
 
 Bounds Scene::world_bounds() const {
   // Per mesh, the vertices its triangles use (unreferenced vertices of a

@@ -186,6 +186,14 @@ struct Scene {
   // unknown optional extensions...), one sentence each, for the CLI to print.
   std::vector<std::string> warnings;
 
+  // A hash of what the scene holds after loading (common/hash.h, FNV-1a):
+  // every primitive's vertex data and indices and material index, the
+  // instances' meshes and transforms, and every image's size and texels, so
+  // it changes when a buffer or texture file changes, not only the glTF.
+  // Materials, cameras and lights are not in it (they come from the glTF
+  // JSON, which callers hash as bytes).
+  uint64_t content_hash() const;
+
   Bounds world_bounds() const;  // of all instanced triangles (vertices they use)
   size_t unique_triangle_count() const;     // over meshes, each counted once
   size_t instanced_triangle_count() const;  // over instances

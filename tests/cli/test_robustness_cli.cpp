@@ -214,6 +214,56 @@ TEST_F(Robust, BadCheckpointsAndOptionsAreExit2) {
   EXPECT_NE(r.err.find(".checkpoint"), std::string::npos) << r.describe();
 }
 
+// A checkpoint belongs to the scene's data, not only to its .gltf: after the
+// external buffer changes (same size, one vertex of the floor moved, the
+// .gltf untouched) --resume refuses the checkpoint, naming the scene line of
+// the key; with the buffer restored it resumes.
+TEST_F(Robust, ResumeRefusesACheckpointWhoseBufferChanged) {
+  gltf_test::Doc d;
+  d.add(d.materials, R"({"name":"floor","pbrMetallicRoughness":{"baseColorFactor":[0.6,0.6,0.6,1],"metallicFactor":0}})");
+  d.triangle_mesh({-4, 0, 4, 4, 0, 4, 4, 0, -4, -4, 0, -4}, {0, 1, 2, 0, 2, 3}, 0, "floor");
+  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,1,1],"intensity":40})");
+  d.add(d.cameras, R"({"name":"eye","type":"perspective","perspective":{"yfov":0.8,"znear":0.01}})");
+  d.add(d.nodes, R"({"name":"floor","mesh":0})");
+  d.add(d.nodes, R"({"name":"bulb","translation":[0,3,0],"extensions":{"KHR_lights_punctual":{"light":0}}})");
+  d.add(d.nodes, R"({"name":"eye","translation":[0,2,6],"camera":0})");
+  d.scenes = {R"({"nodes":[0,1,2]})"};
+  d.extensions_used = {"KHR_lights_punctual"};
+  const fs::path gltf = dir.path / "external.gltf", bin = dir.path / "external.bin";
+  gltf_test::write_file(gltf, d.json("external.bin"));
+  gltf_test::write_file(bin, d.bin);
+  const std::string out = dir.file("out.exr"), ck = out + ".checkpoint";
+  auto args = [&](std::vector<std::string> more) {
+    std::vector<std::string> a = {"render", gltf.string(), "-o", out, "--width", "12", "--height", "12",
+                                  "--spp", std::to_string(1 << 20), "--seed", "3", "--threads", "1", "--quiet"};
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+  };
+  RunOptions o;
+  o.cwd = dir.path.string();
+  o.sigint_after_s = 0.3;
+  o.timeout_s = 60.0;
+  RunResult r = run_odraz(args({"--checkpoint", "1000"}), o);
+  ASSERT_TRUE(r.sigint_sent) << r.describe();
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  ASSERT_TRUE(fs::exists(ck)) << r.describe();
+  const std::string ck_bytes = read_bytes(ck);
+  // Move vertex 0 of the floor (the first float of the buffer: x = -4 -> -3.5).
+  std::string edited = d.bin;
+  const float x = -3.5f;
+  std::memcpy(edited.data(), &x, sizeof x);
+  gltf_test::write_file(bin, edited);
+  r = run(args({"--resume"}));
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  EXPECT_NE(r.err.find("another render: scene="), std::string::npos) << r.describe();
+  // The same buffer again: the checkpoint is accepted (the render resumes and is then interrupted).
+  gltf_test::write_file(bin, d.bin);
+  gltf_test::write_file(ck, ck_bytes);
+  r = run_odraz(args({"--resume", "--checkpoint", "1000"}), o);
+  EXPECT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(r.err.find("another render"), std::string::npos) << r.describe();
+}
+
 TEST_F(Robust, SigkillDuringTheWriteLeavesTheOldFileOrTheNewOne) {
   // The previous output, then renders killed at delays spread over the end
   // of a run (t = its measured duration; kills at 0.8 t .. 1.1 t, around
