@@ -7,12 +7,16 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "args.h"
 #include "goniometric.h"
+#include "common/error.h"
 #include "odraz/check.h"
+#include "odraz/io/merl.h"
 #include "odraz/lobe_factory.h"
+#include "odraz/lobes/measured.h"
 
 namespace odraz::cli {
 namespace {
@@ -44,9 +48,14 @@ std::vector<CheckLine> run_checks(const L& lobe, float eta, int samples, uint64_
   const BsdfFlags flags = lobe.flags();
 
   // Reciprocity (generalised by eta^2 for transmission). The tolerance is
-  // float rounding: 1e-5 relative for reflection, 1e-4 with refraction.
+  // float rounding: 1e-5 relative for reflection, 1e-4 with refraction; for
+  // a measured table 1e-3, because f(wo, wi) and f(wi, wo) read the same
+  // cells at angles that differ by float rounding, times the table's
+  // steepest gradient (at the grazing cells next to missing ones).
   if (is_non_delta(flags)) {
-    const double tol = has(flags, BsdfFlags::Transmission) ? 1e-4 : 1e-5;
+    const double tol = std::is_same_v<L, Measured>          ? 1e-3
+                       : has(flags, BsdfFlags::Transmission) ? 1e-4
+                                                             : 1e-5;
     const auto r = check::reciprocity(lobe, 20000, seed, eta);
     std::snprintf(buf, sizeof buf, "max relative error %.3g over %d values (tolerance %.0e)", r.max_rel_error,
                   r.pairs, tol);
@@ -109,6 +118,9 @@ int cmd_bsdf(int argc, char** argv) {
   if (args.flag("help")) {
     std::fputs(kHelp, stdout);
     std::fputs(lobe_help().c_str(), stdout);
+    std::fputs("  measured          file (a MERL .binary, or an odraz .csv of theta_i,theta_o,delta_phi,r,g,b),\n"
+               "                    scale (r,g,b; 1): a measured table, trilinear, reciprocal by construction\n",
+               stdout);
     return 0;
   }
   if (args.positional().size() != 1) throw UsageError{"expects exactly one LOBE name"};
@@ -122,56 +134,79 @@ int cmd_bsdf(int argc, char** argv) {
     if (k == "check" || k == "help" || k == "samples" || k == "seed" || k == "plot") continue;
     params[normalize_param_name(k)] = parse_param_value(v);
   }
+  // The report for one lobe (eta: its relative IOR, for the reciprocity check).
+  auto report = [&](const auto& l, float eta) -> int {
+    std::printf("lobe %s: %s\n", name.c_str(), describe_flags(l.flags()).c_str());
+    using L = std::decay_t<decltype(l)>;
+    const bool analytic = HasAnalyticAlbedo<L>;
+    std::printf("directional albedo a(theta_o) = integral f(wo,wi) |cos theta_i| dwi, %s\n",
+                analytic ? "closed form" : "Monte Carlo estimate (+- one standard error)");
+    std::printf("%9s %10s %10s %10s%s\n", "theta_o", "R", "G", "B", analytic ? "" : "   std.err(max)");
+    for (float t : {0.0f, 10.0f, 20.0f, 30.0f, 40.0f, 50.0f, 60.0f, 70.0f, 80.0f, 85.0f, 89.0f, 89.9f}) {
+      const Vec3 wo = check::direction_at_theta_deg(t);
+      if constexpr (HasAnalyticAlbedo<L>) {
+        const Spectrum a = l.albedo(wo);
+        std::printf("%9.1f %10.5f %10.5f %10.5f\n", t, a.r, a.g, a.b);
+      } else {
+        const AlbedoEstimate a = estimate_albedo(l, wo, samples, seed);
+        std::printf("%9.1f %10.5f %10.5f %10.5f   %.1e\n", t, a.mean.r, a.mean.g, a.mean.b,
+                    max_component(a.std_error));
+      }
+    }
+    int rc = 0;
+    if (args.flag("check")) {
+      std::printf("\nchecks on these parameters:\n");
+      int passed = 0, run = 0;
+      const auto lines = run_checks(l, eta, std::min(samples, 1 << 17), seed);
+      for (const auto& c : lines) {
+        std::printf("  %-12s %-4s  %s\n", c.name.c_str(), c.skipped ? "SKIP" : c.pass ? "PASS" : "FAIL",
+                    c.figures.c_str());
+        if (c.skipped) continue;
+        ++run;
+        passed += c.pass;
+      }
+      const bool all = passed == run;
+      std::printf("result: %s (%d of %d checks pass)%s\n", all ? "PASS" : "FAIL", passed, run,
+                  has(l.flags(), BsdfFlags::NonPhysical) ? "  [this lobe is flagged non-physical]" : "");
+      rc = all ? 0 : 1;
+    }
+    if (!plot.empty()) {
+      write_goniometric_plot(l, name, plot);
+      std::printf("wrote %s\n", plot.c_str());
+    }
+    return rc;
+  };
+
+  if (name == "measured") {
+    // A measured table (MERL .binary or the project's CSV) is data, not
+    // parameters: it is read here and lives while the lobe is used.
+    std::string file;
+    Measured m;
+    try {
+      ParamReader p("measured", params);
+      file = p.text("file", "");
+      m.scale = p.spectrum("scale", Spectrum(1.0f), 0.0f, 1e3f);
+      p.finish();
+      if (file.empty()) p.fail("file", "is required (a MERL .binary or odraz .csv file)");
+    } catch (const ParamError& e) {
+      throw UsageError{e.what()};
+    }
+    MeasuredBrdf table;
+    try {
+      table = io::read_measured(file);
+    } catch (const io::BrdfFileError& e) {
+      throw InputError(e.what());
+    }
+    m.table = &table;
+    return report(m, 1.0f);
+  }
   AnyLobe lobe;
   try {
     lobe = make_lobe(name, params);
   } catch (const ParamError& e) {
     throw UsageError{e.what()};
   }
-
-  return std::visit(
-      [&](const auto& l) -> int {
-        std::printf("lobe %s: %s\n", name.c_str(), describe_flags(l.flags()).c_str());
-        using L = std::decay_t<decltype(l)>;
-        const bool analytic = HasAnalyticAlbedo<L>;
-        std::printf("directional albedo a(theta_o) = integral f(wo,wi) |cos theta_i| dwi, %s\n",
-                    analytic ? "closed form" : "Monte Carlo estimate (+- one standard error)");
-        std::printf("%9s %10s %10s %10s%s\n", "theta_o", "R", "G", "B", analytic ? "" : "   std.err(max)");
-        for (float t : {0.0f, 10.0f, 20.0f, 30.0f, 40.0f, 50.0f, 60.0f, 70.0f, 80.0f, 85.0f, 89.0f, 89.9f}) {
-          const Vec3 wo = check::direction_at_theta_deg(t);
-          if constexpr (HasAnalyticAlbedo<L>) {
-            const Spectrum a = l.albedo(wo);
-            std::printf("%9.1f %10.5f %10.5f %10.5f\n", t, a.r, a.g, a.b);
-          } else {
-            const AlbedoEstimate a = estimate_albedo(l, wo, samples, seed);
-            std::printf("%9.1f %10.5f %10.5f %10.5f   %.1e\n", t, a.mean.r, a.mean.g, a.mean.b,
-                        max_component(a.std_error));
-          }
-        }
-        int rc = 0;
-        if (args.flag("check")) {
-          std::printf("\nchecks on these parameters:\n");
-          int passed = 0, run = 0;
-          const auto lines = run_checks(l, lobe_eta(lobe), std::min(samples, 1 << 17), seed);
-          for (const auto& c : lines) {
-            std::printf("  %-12s %-4s  %s\n", c.name.c_str(), c.skipped ? "SKIP" : c.pass ? "PASS" : "FAIL",
-                        c.figures.c_str());
-            if (c.skipped) continue;
-            ++run;
-            passed += c.pass;
-          }
-          const bool all = passed == run;
-          std::printf("result: %s (%d of %d checks pass)%s\n", all ? "PASS" : "FAIL", passed, run,
-                      has(l.flags(), BsdfFlags::NonPhysical) ? "  [this lobe is flagged non-physical]" : "");
-          rc = all ? 0 : 1;
-        }
-        if (!plot.empty()) {
-          write_goniometric_plot(l, name, plot);
-          std::printf("wrote %s\n", plot.c_str());
-        }
-        return rc;
-      },
-      lobe);
+  return std::visit([&](const auto& l) { return report(l, lobe_eta(lobe)); }, lobe);
 }
 
 }  // namespace odraz::cli

@@ -22,6 +22,7 @@
 #include "cli/cli_runner.h"
 #include "common/error.h"
 #include "image/image_io.h"
+#include "odraz/io/merl.h"
 #include "render/gltf_test_util.h"
 #include "render/procedural.h"
 
@@ -532,6 +533,31 @@ TEST_F(Cli, BsdfUnknownLobeIsExit2) {
   const RunResult r = run({"bsdf", "glitter"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   EXPECT_NE(r.err.find("glitter"), std::string::npos) << r.describe();
+}
+
+// `odraz bsdf measured`: a table read from a file. A constant table (a
+// Lambert of rho (0.5, 0.4, 0.3), written as an odraz CSV on a 10 x 10 x 7
+// grid) times --scale 0.5 has albedo 0.25 away from grazing; the estimate
+// (2e4 samples, standard error about 1.5e-4) is asserted within 0.005. The
+// checks pass; a missing file or no --file is exit 2 in one line.
+TEST_F(Cli, BsdfMeasuredReadsATable) {
+  const std::string csv = dir.file("lambert.csv");
+  odraz::io::write_brdf_csv(
+      csv, [](odraz::Vec3, odraz::Vec3) { return odraz::Spectrum(0.5f, 0.4f, 0.3f) * odraz::kInvPi; }, 10, 7);
+  const RunResult r = run({"bsdf", "measured", "--file", csv, "--scale", "0.5", "--samples", "20000", "--check"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(\n\s+30\.0\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+))"))) << r.out;
+  EXPECT_NEAR(std::stod(m[1].str()), 0.25, 0.005) << r.out;
+  EXPECT_NEAR(std::stod(m[3].str()), 0.15, 0.005) << r.out;
+  EXPECT_NE(r.out.find("result: PASS"), std::string::npos) << r.out;
+  const RunResult missing = run({"bsdf", "measured", "--file", dir.file("absent.binary")});
+  EXPECT_EQ(missing.exit_code, 2) << missing.describe();
+  EXPECT_EQ(lines_of(missing.err).size(), 1u) << missing.describe();
+  EXPECT_NE(missing.err.find("absent.binary"), std::string::npos) << missing.describe();
+  const RunResult none = run({"bsdf", "measured"});
+  EXPECT_EQ(none.exit_code, 2) << none.describe();
+  EXPECT_NE(none.err.find("file"), std::string::npos) << none.describe();
 }
 
 TEST_F(Cli, BsdfPlotSvg) {
