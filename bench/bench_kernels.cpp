@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
     if (opt.procedural) {
       scenes.push_back({"convex sphere under sky (procedural)", proc::convex_sphere_under_sky()});
       scenes.push_back({"cornell box, point light (procedural)", proc::cornell_point_light()});
+      scenes.push_back({"convex sphere, sky and bulb (procedural)", proc::convex_sphere_sky_and_bulb()});
       scenes.push_back({"glossy under sky (procedural)", proc::glossy_under_sky()});
       scenes.push_back({"cornell mirror + glossy (procedural)", proc::cornell_mirror_glossy()});
       scenes.push_back({"cornell clear glass (procedural)", proc::cornell_clear_glass()});

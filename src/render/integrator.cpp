@@ -288,6 +288,7 @@ const char* to_string(KernelId k) {
     case KernelId::General: return "general";
     case KernelId::LambertSky: return "lambert-sky";
     case KernelId::LambertLights: return "lambert-lights";
+    case KernelId::LambertEnv: return "lambert-env";
     case KernelId::OpaqueEnv: return "opaque-env";
     case KernelId::Opaque: return "opaque";
     case KernelId::Transmission: return "transmission";
@@ -311,6 +312,7 @@ KernelId choose_kernel(IntegratorKind kind, const SceneFeatures& features, Kerne
   if (mode == KernelMode::General || features.dispersion) return KernelId::General;
   if (covers<LambertSkyFeatures>(features)) return KernelId::LambertSky;
   if (covers<LambertLightsFeatures>(features)) return KernelId::LambertLights;
+  if (covers<LambertEnvFeatures>(features)) return KernelId::LambertEnv;
   if (covers<OpaqueEnvFeatures>(features)) return KernelId::OpaqueEnv;
   if (covers<OpaqueFeatures>(features)) return KernelId::Opaque;
   if (covers<TransmissionFeatures>(features)) return KernelId::Transmission;
@@ -325,6 +327,7 @@ TileKernel kernel_for_sampler(KernelId id) {
   switch (id) {
     case KernelId::LambertSky: return &path_tile<LambertSkyFeatures, S>;
     case KernelId::LambertLights: return &path_tile<LambertLightsFeatures, S>;
+    case KernelId::LambertEnv: return &path_tile<LambertEnvFeatures, S>;
     case KernelId::OpaqueEnv: return &path_tile<OpaqueEnvFeatures, S>;
     case KernelId::Opaque: return &path_tile<OpaqueFeatures, S>;
     case KernelId::Transmission: return &path_tile<TransmissionFeatures, S>;

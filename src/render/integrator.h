@@ -46,7 +46,7 @@
 // type, so a kernel specialised for a scene compiles away what the scene does
 // not use; no virtual call or std::function per sample. select_kernel()
 // picks the kernel from SceneFeatures: the first of LambertSkyFeatures,
-// LambertLightsFeatures, OpaqueEnvFeatures, OpaqueFeatures,
+// LambertLightsFeatures, LambertEnvFeatures, OpaqueEnvFeatures, OpaqueFeatures,
 // TransmissionFeatures, TransmissionVolumeFeatures that covers the scene,
 // else GeneralFeatures (alpha or dispersion; docs/kernels.md). lambert_only swaps the Bsdf
 // for LambertBsdf; light_sampling = false drops next-event estimation;
@@ -162,6 +162,13 @@ struct LambertSkyFeatures : GeneralFeatures {
 // All-Lambert lit by emitters and punctual lights (no environment).
 struct LambertLightsFeatures : GeneralFeatures {
   static constexpr bool has_delta = false, has_transmission = false, has_env = false, has_env_map = false,
+                        has_punctual = true, has_area_lights = true, has_textures = false, has_volumes = false,
+                        has_alpha = false, has_dispersion = false, lambert_only = true;
+};
+// All-Lambert under an environment (uniform or mapped) and any other lights
+// (a sky and a sun, say): the Lambert scenes neither kernel above covers.
+struct LambertEnvFeatures : GeneralFeatures {
+  static constexpr bool has_delta = false, has_transmission = false, has_env = true, has_env_map = true,
                         has_punctual = true, has_area_lights = true, has_textures = false, has_volumes = false,
                         has_alpha = false, has_dispersion = false, lambert_only = true;
 };
@@ -573,7 +580,17 @@ TileKernel select_kernel(SamplerKind sampler, IntegratorKind kind, const SceneFe
 
 // The compiled kernels by name: the general one, the specialisations above,
 // and the debug views' (albedo, normal, depth).
-enum class KernelId { General, LambertSky, LambertLights, OpaqueEnv, Opaque, Transmission, TransmissionVolume, Debug };
+enum class KernelId {
+  General,
+  LambertSky,
+  LambertLights,
+  LambertEnv,
+  OpaqueEnv,
+  Opaque,
+  Transmission,
+  TransmissionVolume,
+  Debug
+};
 const char* to_string(KernelId k);
 // `auto` picks the most specialised kernel that covers the scene; `general`
 // forces the general one (comparison, debugging).

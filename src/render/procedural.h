@@ -290,6 +290,20 @@ inline scene::Scene cornell_glass() {
   return s;
 }
 
+// The convex ball under the sky plus a point light above it (a sky and a
+// sun): all-Lambert under an environment and a punctual light.
+inline scene::Scene convex_sphere_sky_and_bulb() {
+  scene::Scene s = convex_sphere_under_sky();
+  scene::PunctualLight bulb;
+  bulb.type = scene::PunctualLight::Type::Point;
+  bulb.name = "bulb";
+  bulb.color = Spectrum(1.0f, 0.95f, 0.85f);
+  bulb.intensity = 4.0f;
+  bulb.position = Vec3(1.5f, 3.0f, 2.0f);
+  s.lights.push_back(bulb);
+  return s;
+}
+
 // The same glass ball without absorption (KHR_materials_volume with an
 // infinite attenuation distance): refraction and total internal reflection,
 // no Beer-Lambert (the `transmission` kernel).
