@@ -159,14 +159,15 @@ struct LambertSkyFeatures : GeneralFeatures {
                         has_punctual = false, has_area_lights = false, has_textures = false, has_volumes = false,
                         has_alpha = false, has_dispersion = false, lambert_only = true, light_sampling = false;
 };
-// All-Lambert lit by emitters and punctual lights (no environment).
+// All-Lambert lit by emitters only (no punctual light, no environment).
 struct LambertLightsFeatures : GeneralFeatures {
   static constexpr bool has_delta = false, has_transmission = false, has_env = false, has_env_map = false,
-                        has_punctual = true, has_area_lights = true, has_textures = false, has_volumes = false,
+                        has_punctual = false, has_area_lights = true, has_textures = false, has_volumes = false,
                         has_alpha = false, has_dispersion = false, lambert_only = true;
 };
-// All-Lambert under an environment (uniform or mapped) and any other lights
-// (a sky and a sun, say): the Lambert scenes neither kernel above covers.
+// All-Lambert under any lights: punctual ones, an environment (uniform or
+// mapped), emitters (a sky and a sun, say): the Lambert scenes neither kernel
+// above covers.
 struct LambertEnvFeatures : GeneralFeatures {
   static constexpr bool has_delta = false, has_transmission = false, has_env = true, has_env_map = true,
                         has_punctual = true, has_area_lights = true, has_textures = false, has_volumes = false,
@@ -460,7 +461,7 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
           const float T = shadow_transmittance<F>(ctx, shadow, stats);
           if (T > 0.0f) {
             float w = 1.0f;
-            if (!ls.delta && ctx.strategy != Strategy::Light) {
+            if (!(F::has_punctual && ls.delta) && ctx.strategy != Strategy::Light) {  // (only punctual lights are delta)
               if constexpr (!F::lambert_only) pdf_bsdf = bsdf.pdf(wo, ls.wi);
               w = power_heuristic(1, ls.pdf, 1, pdf_bsdf);
             }

@@ -140,7 +140,7 @@ std::vector<Case> procedural_cases() {
   c.push_back({"convex sphere under sky", proc::convex_sphere_under_sky(), KernelId::LambertSky, 1});
   c.push_back({"unlit box", proc::unlit_box(), KernelId::LambertSky, 0});
   c.push_back({"cornell box (procedural)", proc::cornell_box(), KernelId::LambertLights, -1});
-  c.push_back({"cornell box, point light", proc::cornell_point_light(), KernelId::LambertLights, -1});
+  c.push_back({"cornell box, point light", proc::cornell_point_light(), KernelId::LambertEnv, -1});
   c.push_back({"convex sphere, sky and bulb", proc::convex_sphere_sky_and_bulb(), KernelId::LambertEnv, 1});
   c.push_back({"glossy under sky", proc::glossy_under_sky(), KernelId::OpaqueEnv, -1});
   c.push_back({"cornell mirror + glossy", proc::cornell_mirror_glossy(), KernelId::Opaque, -1});
