@@ -180,24 +180,21 @@ int cmd_bsdf(int argc, char** argv) {
   if (name == "measured") {
     // A measured table (MERL .binary or the project's CSV) is data, not
     // parameters: it is read here and lives while the lobe is used.
-    std::string file;
-    Measured m;
+    MeasuredParams mp;
     try {
-      ParamReader p("measured", params);
-      file = p.text("file", "");
-      m.scale = p.spectrum("scale", Spectrum(1.0f), 0.0f, 1e3f);
-      p.finish();
-      if (file.empty()) p.fail("file", "is required (a MERL .binary or odraz .csv file)");
+      mp = measured_params(params);
     } catch (const ParamError& e) {
       throw UsageError{e.what()};
     }
     MeasuredBrdf table;
     try {
-      table = io::read_measured(file);
+      table = io::read_measured(mp.file);
     } catch (const io::BrdfFileError& e) {
       throw InputError(e.what());
     }
+    Measured m;
     m.table = &table;
+    m.scale = mp.scale;
     return report(m, 1.0f);
   }
   AnyLobe lobe;

@@ -14,6 +14,7 @@
 #include "odraz/lobes/dielectric.h"
 #include "odraz/lobes/lafortune.h"
 #include "odraz/lobes/lambert.h"
+#include "odraz/lobes/measured.h"
 #include "odraz/lobes/mirror.h"
 #include "odraz/lobes/modified_phong.h"
 #include "odraz/lobes/phong.h"
@@ -167,6 +168,25 @@ inline Lafortune lafortune_param(ParamReader& p) {
 }
 
 }  // namespace detail
+
+// The parameters of the `measured` lobe, which make_lobe cannot build: its
+// table is data read from `file` (a MERL .binary or an odraz .csv,
+// odraz/io/merl.h) and must outlive the lobe, so the caller reads it and sets
+// Measured::table. Throws ParamError (no file, an unknown parameter, a scale
+// outside [0, 1e3]).
+struct MeasuredParams {
+  std::string file;
+  Spectrum scale{1.0f};
+};
+inline MeasuredParams measured_params(const ParamReader::Map& params) {
+  ParamReader p("measured", params);
+  MeasuredParams m;
+  m.file = p.text("file", "");
+  m.scale = p.spectrum("scale", Spectrum(1.0f), 0.0f, 1e3f);
+  p.finish();
+  if (m.file.empty()) p.fail("file", "is required (a MERL .binary or odraz .csv file)");
+  return m;
+}
 
 // Throws ParamError with one clear sentence for an unknown lobe, an unknown
 // parameter or a value out of range (each lobe's check()).

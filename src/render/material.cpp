@@ -352,11 +352,9 @@ Measured Materials::measured_lobe(const scene::Material& m, const std::string& l
   Measured lobe;
   std::string path;
   try {
-    ParamReader p("measured", params);
-    path = p.text("file", "");
-    lobe.scale = p.spectrum("scale", Spectrum(1.0f), 0.0f, 1e3f);
-    p.finish();
-    if (path.empty()) p.fail("file", "is required (a MERL .binary or odraz .csv file)");
+    const MeasuredParams mp = measured_params(params);
+    path = mp.file;
+    lobe.scale = mp.scale;
   } catch (const ParamError& err) {
     throw InputError(label + ": ODRAZ_materials_bsdf: " + err.what());
   }
