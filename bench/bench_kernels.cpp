@@ -56,19 +56,15 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto integer = [&]() {
-      return bench::integer_flag(argc, argv, &i, 1, 1 << 20, [](const std::string& m) { usage(m.c_str()); });
-    };
+    const auto fail = [](const std::string& m) { usage(m.c_str()); };
+    auto integer = [&]() { return bench::integer_flag(argc, argv, &i, 1, 1 << 20, fail); };
     if (a == "--width") o.width = integer();
     else if (a == "--height") o.height = integer();
     else if (a == "--spp") o.spp = integer();
     else if (a == "--threads") o.threads = integer();
     else if (a == "--repeats") o.repeats = integer();
     else if (a == "--procedural") o.procedural = true;
-    else if (a == "--only") {
-      if (i + 1 >= argc) usage("missing value after --only");
-      o.only = argv[++i];
-    }
+    else if (a == "--only") o.only = bench::string_flag(argc, argv, &i, fail);
     else usage(a == "--help" || a == "-h" ? "help" : ("unknown option " + a).c_str());
   }
   return o;

@@ -81,13 +81,9 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) usage(("missing value after " + a).c_str());
-      return argv[++i];
-    };
-    auto integer = [&](int lo) {
-      return bench::integer_flag(argc, argv, &i, lo, 1 << 24, [](const std::string& m) { usage(m.c_str()); });
-    };
+    const auto fail = [](const std::string& m) { usage(m.c_str()); };
+    auto next = [&] { return bench::string_flag(argc, argv, &i, fail); };
+    auto integer = [&](int lo) { return bench::integer_flag(argc, argv, &i, lo, 1 << 24, fail); };
     if (a == "--scene") o.scene = next();
     else if (a == "--width") o.width = integer(1);
     else if (a == "--height") o.height = integer(1);

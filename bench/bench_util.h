@@ -24,13 +24,19 @@ inline const std::string kSourceDir = [] {
 }();
 #endif
 
-// The integer after flag `argv[*i]` (advancing *i), in [lo, hi]; else the
-// program's usage message `fail` with the reason, which does not return.
+// The value after flag `argv[*i]` (advancing *i); else the program's usage
+// message `fail` with the reason, which does not return.
+template <class Fail>
+const char* string_flag(int argc, char** argv, int* i, Fail&& fail) {
+  if (*i + 1 >= argc) fail("missing value after " + std::string(argv[*i]));
+  return argv[++*i];
+}
+
+// The integer after flag `argv[*i]` (advancing *i), in [lo, hi]; else `fail`.
 template <class Fail>
 int integer_flag(int argc, char** argv, int* i, long lo, long hi, Fail&& fail) {
   const std::string a = argv[*i];
-  if (*i + 1 >= argc) fail("missing value after " + a);
-  const char* v = argv[++*i];
+  const char* v = string_flag(argc, argv, i, fail);
   char* end = nullptr;
   const long x = std::strtol(v, &end, 10);
   if (end == v || *end || x < lo || x > hi) fail(a + ": bad value '" + v + "'");

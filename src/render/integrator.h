@@ -432,12 +432,19 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
     // that can contribute (a shadow ray with f != 0, the next segment of a
     // valid sample) leaves on wo's side of the geometric normal (the
     // light-leak rule of Bsdf and LambertBsdf), so one offset origin serves
-    // both: the one towards wo, computed once.
+    // both: the one towards wo, computed once, when the first ray needs it.
     [[maybe_unused]] Vec3 spawn_wo(0.0f);
-    if constexpr (!F::has_transmission) spawn_wo = geometry::Geometry::offset_origin(sp, wo);
+    [[maybe_unused]] bool spawned = false;
     auto spawn = [&](Vec3 w) {
-      if constexpr (!F::has_transmission) return spawn_wo;
-      else return geometry::Geometry::offset_origin(sp, w);
+      if constexpr (!F::has_transmission) {
+        if (!spawned) {
+          spawn_wo = geometry::Geometry::offset_origin(sp, wo);
+          spawned = true;
+        }
+        return spawn_wo;
+      } else {
+        return geometry::Geometry::offset_origin(sp, w);
+      }
     };
 
     // Next-event estimation.

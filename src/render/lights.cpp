@@ -325,7 +325,7 @@ LightSample Lights::sample(Vec3 p, float u_select, Vec2 u) const {
   if (!(sel > 0.0f)) return {};
   LightSample ls;
   switch (kinds_[i]) {
-    case Kind::Area: ls = sample_area(int(i), p, u); break;
+    case Kind::Area: ls = sample_area_impl<true>(int(i), p, u); break;
     case Kind::Point:
     case Kind::Spot:
     case Kind::Directional: ls = sample_punctual(int(i), p); break;

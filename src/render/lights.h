@@ -165,7 +165,6 @@ class Lights {
     float cos_outer = 0.0f, inv_cone = 1.0f;  // spot: 1 / (cos_inner - cos_outer)
   };
 
-  LightSample sample_area(int light, Vec3 p, Vec2 u) const { return sample_area_impl<true>(light, p, u); }
   // A point on area light `light`, uniform by area (pdf converted to solid
   // angle: r^2 / (|cos_l| A)); Textured = false: the light's texture is not
   // looked up (only for scenes without textures).

@@ -60,6 +60,27 @@ inline std::string lower_extension(const std::string& path) {
   for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
   return e;
 }
+// Writes `path` through `path.tmp`, renamed into place once `body(out)` has
+// written everything, so no half-written file is left under the real name;
+// on any failure the temporary file is removed and BrdfFileError names path.
+template <class Body>
+void write_atomically(const std::string& path, std::ios::openmode mode, Body&& body) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, mode | std::ios::trunc);
+    if (!out) fail(path, "cannot create the file");
+    body(out);
+    if (!out) {
+      out.close();
+      std::remove(tmp.c_str());
+      fail(path, "write error");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    fail(path, "cannot rename the temporary file into place");
+  }
+}
 }  // namespace detail
 
 // ---- MERL binary ---------------------------------------------------------------
@@ -112,10 +133,7 @@ inline void write_merl(const std::string& path, const MeasuredBrdf& b) {
   if (d.theta_h != MeasuredBrdf::kMerlThetaH || d.theta_d != MeasuredBrdf::kMerlThetaD ||
       d.phi_d != MeasuredBrdf::kMerlPhiD)
     detail::fail(path, "only a 90 x 90 x 180 table can be written as a MERL file");
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) detail::fail(path, "cannot create the file");
+  detail::write_atomically(path, std::ios::binary, [&](std::ofstream& out) {
     const int32_t dims[3] = {d.theta_h, d.theta_d, d.phi_d};
     out.write(reinterpret_cast<const char*>(dims), sizeof dims);
     const size_t n = d.count();
@@ -124,16 +142,7 @@ inline void write_merl(const std::string& path, const MeasuredBrdf& b) {
       for (size_t s = 0; s < n; ++s) raw[s] = double(b.values()[s][c]) / kMerlScale[c];
       out.write(reinterpret_cast<const char*>(raw.data()), std::streamsize(n * sizeof(double)));
     }
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      detail::fail(path, "write error");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    detail::fail(path, "cannot rename the temporary file into place");
-  }
+  });
 }
 
 // ---- odraz CSV ------------------------------------------------------------------
@@ -288,10 +297,7 @@ inline MeasuredBrdf read_brdf_csv(const std::string& path) { return resample_gri
 // [0, 180] as an odraz CSV file (temporary file renamed into place).
 template <class F>
 void write_brdf_csv(const std::string& path, const F& f, int n_theta, int n_phi) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) detail::fail(path, "cannot create the file");
+  detail::write_atomically(path, std::ios::out, [&](std::ofstream& out) {
     out << "# odraz measured BRDF, isotropic: angles in degrees, BRDF in 1/sr\n" << kCsvHeader << "\n";
     char buf[200];
     const double kRad = 3.14159265358979323846 / 180.0;
@@ -308,16 +314,7 @@ void write_brdf_csv(const std::string& path, const F& f, int n_theta, int n_phi)
                         double(v.b));
           out << buf;
         }
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      detail::fail(path, "write error");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    detail::fail(path, "cannot rename the temporary file into place");
-  }
+  });
 }
 
 // A measured file by its extension: .binary (MERL) or .csv (odraz CSV).
