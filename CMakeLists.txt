@@ -83,6 +83,9 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/odrazConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/odrazConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/odrazConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/odraz)
-if(ODRAZ_BUILD_RENDERER)
-  install(TARGETS odraz RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
+# The command line and its data (share/odraz) are installed by apps/.
+
+# ---------------------------------------------------------------------------
+# A Debian package of the install tree: `cpack -G DEB` in the build folder
+# (cmake/packaging.cmake).
+include(cmake/packaging.cmake)

@@ -44,3 +44,11 @@ add_test(NAME install.downstream_consumer
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(install.downstream_consumer PROPERTIES LABELS "install" TIMEOUT 300)
+
+# The installed command line stands alone (tests/install/relocated_install.sh).
+if(ODRAZ_BUILD_RENDERER)
+  add_test(NAME install.relocated_prefix
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/relocated_install.sh ${PROJECT_BINARY_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/relocated-work)
+  set_tests_properties(install.relocated_prefix PROPERTIES LABELS "install" TIMEOUT 600)
+endif()

@@ -5,6 +5,7 @@
 // the parameters, Ngan et al.'s error and a material snippet; --study fits
 // every model to every material of the shared neural-BRDF assets and renders
 // spheres of a few (docs/fitting.md).
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -49,7 +50,8 @@ const char* kHelp =
     "                  90 x 90 x 180 grid (default 2,3,6: ~15000 samples)\n"
     "  --snippet FILE  also write the material snippet (JSON) to FILE\n"
     "  --study OUT     fit every model to every material of ASSETS/brdf/*_nbrdf_weights.json\n"
-    "                  (default assets: ../shared/assets next to the source tree); writes\n"
+    "                  (default assets: $ODRAZ_ASSETS, else ../shared/assets from the working\n"
+    "                  folder, as beside a checkout); writes\n"
     "                  OUT/fit_study.csv and sphere renders OUT/renders/*.exr|png of\n"
     "                  --renders materials (reference = the network tabulated as a measured\n"
     "                  lobe, and each fit). Data derived from MERL: research use only.\n";
@@ -147,7 +149,8 @@ image::FloatImage render_sphere(const scene::Material& m, const std::string& sou
 
 int run_study(const Args& a) {
   const std::string out = a.get_string("study", "");
-  const std::string assets = a.get_string("assets", ODRAZ_SOURCE_DIR "/../shared/assets");
+  const char* env_assets = std::getenv("ODRAZ_ASSETS");
+  const std::string assets = a.get_string("assets", env_assets && *env_assets ? env_assets : "../shared/assets");
   const int limit = a.get_int("limit", 1000000, 1, 1000000);
   std::vector<std::string> render_names;
   {

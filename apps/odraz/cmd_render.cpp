@@ -15,6 +15,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "data_dir.h"
 #include "common/error.h"
 #include "geometry/geometry.h"
 #include "image/image_io.h"
@@ -30,7 +31,7 @@ const char* kHelp =
     "usage: odraz render [SCENE] [-o OUT.exr] [options]\n"
     "\n"
     "Renders a glTF 2.0 scene (.gltf or .glb) to OpenEXR with a Monte Carlo path tracer.\n"
-    "SCENE defaults to scenes/cornell-box.gltf; OUT to the scene's stem + .exr in the\n"
+    "SCENE defaults to the Cornell box (share/odraz/scenes/cornell-box.gltf); OUT to the scene's stem + .exr in the\n"
     "current folder.\n"
     "\n"
     "  --spp N              samples per pixel (default 64; with --time or --target-error\n"
@@ -77,13 +78,9 @@ const char* kHelp =
 std::atomic<bool> g_stop{false};
 extern "C" void on_sigint(int) { g_stop.store(true); }
 
-std::string default_scene() {
-  const std::string local = "scenes/cornell-box.gltf";
-  if (std::filesystem::exists(local)) return local;
-  const std::string in_source = std::string(ODRAZ_SOURCE_DIR) + "/scenes/cornell-box.gltf";
-  if (std::filesystem::exists(in_source)) return in_source;
-  return local;  // the loader reports it missing
-}
+// The Cornell box from odraz's data folder (data_dir.h): the same file from
+// any working folder, installed or not.
+std::string default_scene() { return data_file("scenes/cornell-box.gltf"); }
 
 Spectrum parse_rgb(const std::string& opt, const std::string& text) {
   const ParamValue v = parse_param_value(text);

@@ -32,6 +32,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "data_dir.h"
 #include "common/error.h"
 #include "geometry/geometry.h"
 #include "image/image_io.h"
@@ -53,7 +54,7 @@ const char* kStudyHelp =
     "rendered with several seeds and compared with the reference, and writes DIR/study.csv,\n"
     "DIR/reference.exr (and .png) and the equal-time images DIR/equal-time-STRATEGY.png.\n"
     "Plot with\n"
-    "  /usr/bin/python3 scripts/plot_study.py DIR\n"
+    "  /usr/bin/python3 PREFIX/share/odraz/scripts/plot_study.py DIR (the path is printed)\n"
     "SCENE is a glTF file or builtin:cornell | builtin:gallery | builtin:glass |\n"
     "builtin:whiteout | builtin:furnace (scenes built in code, render/procedural.h).\n"
     "\n"
@@ -400,8 +401,8 @@ int cmd_study(int argc, char** argv) {
   }
   fs::rename(tmp, csv, ec);
   if (ec) throw RuntimeError(csv + ": cannot write: " + ec.message());
-  std::fprintf(stderr, "odraz study: wrote %s (%zu points); plot with /usr/bin/python3 scripts/plot_study.py %s\n",
-               csv.c_str(), rows.size(), out_dir.c_str());
+  std::fprintf(stderr, "odraz study: wrote %s (%zu points); plot with /usr/bin/python3 %s %s\n", csv.c_str(),
+               rows.size(), data_file("scripts/plot_study.py").c_str(), out_dir.c_str());
   return 0;
 }
 

@@ -1,4 +1,5 @@
 #include "goniometric.h"
+#include "data_dir.h"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -132,7 +133,7 @@ void write_goniometric_png(const std::vector<GonioCurve>& curves, const std::str
     }
   }
   const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string script = std::string(ODRAZ_SCRIPTS_DIR) + "/plot_goniometric.py";
+  const std::string script = data_file("scripts/plot_goniometric.py");
   const int rc = run_program({python, script, csv, path});
   std::filesystem::remove(csv);
   if (rc != 0)

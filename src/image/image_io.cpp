@@ -208,6 +208,10 @@ void write_exr(const std::string& path, const FloatImage& img, const Attributes&
       spec.attribute(key, *i);
     else if (const float* f = std::get_if<float>(&value))
       spec.attribute(key, *f);
+    else if (const Matrix44* m = std::get_if<Matrix44>(&value))
+      spec.attribute(key, OIIO::TypeMatrix44, m->m.data());
+    else if (const Chromaticities* c = std::get_if<Chromaticities>(&value))
+      spec.attribute(key, TypeDesc(TypeDesc::FLOAT, 8), c->xy.data());
     else
       spec.attribute(key, std::get<std::string>(value));
   }
@@ -281,7 +285,15 @@ FloatImage read_image(const std::string& path, Attributes* attrs) {
         (*attrs)[name] = p.get_float();
       else if (t == TypeDesc::STRING)
         (*attrs)[name] = p.get_string();
-      else
+      else if (t == OIIO::TypeMatrix44) {
+        Matrix44 m;
+        std::memcpy(m.m.data(), p.data(), sizeof m.m);
+        (*attrs)[name] = m;
+      } else if (t == TypeDesc(TypeDesc::FLOAT, 8) && name == "chromaticities") {
+        Chromaticities c;
+        std::memcpy(c.xy.data(), p.data(), sizeof c.xy);
+        (*attrs)[name] = c;
+      } else
         (*attrs)[name] = p.get_string(1024);  // other types (matrices, vectors...) as text
     }
   }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <array>
 #include <variant>
 #include <vector>
 
@@ -18,7 +19,22 @@ struct FloatImage {
   int channels() const { return int(channel_names.size()); }
 };
 
-using Attribute = std::variant<int, float, std::string>;
+// A 4x4 matrix as OpenEXR stores it (m44f, Imath's convention: row vectors,
+// p' = p M, the translation in m[12..14]).
+struct Matrix44 {
+  std::array<float, 16> m{};
+  bool operator==(const Matrix44&) const = default;
+};
+// CIE 1931 xy of the red, green and blue primaries and the white point, in
+// that order (OpenEXR's standard "chromaticities" attribute).
+struct Chromaticities {
+  std::array<float, 8> xy{};
+  bool operator==(const Chromaticities&) const = default;
+};
+// The primaries and D65 white of Rec.709 / linear sRGB, odraz's RGB space.
+inline constexpr Chromaticities kRec709{{0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}};
+
+using Attribute = std::variant<int, float, std::string, Matrix44, Chromaticities>;
 using Attributes = std::map<std::string, Attribute>;
 
 enum class PixelType { Float, Half };
@@ -39,8 +55,8 @@ void write_exr(const std::string& path, const FloatImage& img, const Attributes&
 // float: EXR/HDR values as stored (linear), 8/16-bit formats normalised to
 // [0, 1] with NO colour decoding (a PNG's values stay sRGB-encoded). Channel
 // names as OpenImageIO reports them (for EXR it may reorder: R G B A first).
-// With `attrs`, every metadata entry: int, float and string as such, other
-// types as their text. Throws odraz::InputError naming the file when it is
+// With `attrs`, every metadata entry: int, float, string, m44f and
+// chromaticities as such, other types as their text. Throws odraz::InputError naming the file when it is
 // missing, unreadable, corrupt, truncated or holds NaN/Inf (naming the pixel
 // and channel).
 FloatImage read_image(const std::string& path, Attributes* attrs = nullptr);

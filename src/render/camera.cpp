@@ -70,6 +70,31 @@ CameraModel::CameraModel(const scene::Camera& camera, int width, int height)
   znear_ = camera.znear > 0.0f && std::isfinite(camera.znear) ? camera.znear : 0.0f;
 }
 
+glm::mat4 CameraModel::world_to_camera_exr() const {
+  glm::mat4 flip_z(1.0f);
+  flip_z[2][2] = -1.0f;
+  return flip_z * glm::inverse(to_world_);
+}
+
+glm::mat4 CameraModel::world_to_ndc_exr() const {
+  // glm is column-major: m[column][row].
+  glm::mat4 p(0.0f);
+  p[0][0] = 0.5f / half_w_;
+  p[1][1] = -0.5f / half_h_;
+  if (type_ == scene::Camera::Type::Perspective) {
+    p[2][0] = 0.5f;  // x' = x / (2 half_w) + z / 2, w' = z
+    p[2][1] = 0.5f;
+    p[3][2] = 1.0f;  // z' = 1: z'/w' = 1 / z_c
+    p[2][3] = 1.0f;
+  } else {
+    p[3][0] = 0.5f;
+    p[3][1] = 0.5f;
+    p[2][2] = 1.0f;
+    p[3][3] = 1.0f;
+  }
+  return p * world_to_camera_exr();
+}
+
 geometry::Ray CameraModel::generate(Vec2 film) const {
   // Image plane coordinates in [-1, 1], +y up.
   const float sx = 2.0f * film.x / width_ - 1.0f;

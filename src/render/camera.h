@@ -43,6 +43,20 @@ class CameraModel {
   // Unit view axis in world space (for z-depth = t * dot(dir, forward)).
   Vec3 forward() const { return forward_; }
 
+  // OpenEXR's camera conventions, for its standard attributes (column-vector
+  // matrices here; image::Matrix44 stores them in Imath's row-vector form):
+  //   worldToCamera: world points to a left-handed camera space with the
+  //     camera at the origin, +x right, +y up and +z along the view axis
+  //     (glTF's camera space with z negated);
+  //   worldToNDC: world points to the image plane, (0, 0) the top-left and
+  //     (1, 1) the bottom-right corner of the image, after the homogeneous
+  //     divide (perspective: x = 0.5 + 0.5 x_c / (z_c tan(fov/2) aspect),
+  //     y = 0.5 - 0.5 y_c / (z_c tan(fov/2)), and z = 1 / z_c, which keeps
+  //     the matrix invertible; orthographic: the same without the division
+  //     by z_c, and z = z_c).
+  glm::mat4 world_to_camera_exr() const;
+  glm::mat4 world_to_ndc_exr() const;
+
  private:
   scene::Camera::Type type_;
   glm::mat4 to_world_;

@@ -183,6 +183,8 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
                                                      : scene::default_camera(geometry.bounds(), aspect);
   result.camera_name = cam.name;
   const CameraModel camera(cam, settings.width, settings.height);
+  result.world_to_camera = camera.world_to_camera_exr();
+  result.world_to_ndc = camera.world_to_ndc_exr();
 
   TraceContext ctx;
   ctx.geometry = &geometry;

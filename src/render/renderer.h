@@ -156,6 +156,8 @@ struct RenderResult {
   StopReason stopped = StopReason::Samples;
   SceneFeatures features;
   std::string camera_name;
+  // The camera's matrices in OpenEXR's conventions (CameraModel::world_to_camera_exr, world_to_ndc_exr).
+  glm::mat4 world_to_camera{1.0f}, world_to_ndc{1.0f};
   KernelId kernel = KernelId::General;  // the kernel that rendered
   int max_depth = 0;                    // the depth bound used (settings, or the analysis' when lower)
 };
