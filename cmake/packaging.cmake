@@ -15,6 +15,6 @@ set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib, libglm-dev")
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
-    "Physically based BRDF/BSDF lobes and a Monte Carlo path tracer for glTF 2.0\n odraz renders glTF 2.0 scenes to OpenEXR and checks reflection models\n (reciprocity, energy conservation, sampling). The package holds the odraz\n command line, its scenes, plot scripts and docs, the header-only BSDF\n library and its CMake package.")
+    "odraz renders glTF 2.0 scenes to OpenEXR and checks reflection models\n (reciprocity, energy conservation, sampling). The package holds the odraz\n command line, its scenes, plot scripts and docs, the header-only BSDF\n library and its CMake package.")
 set(CPACK_GENERATOR DEB)
 include(CPack)
