@@ -1,7 +1,7 @@
 // odraz/params.h: lobe parameters by name, as they come from the command line
 // (`--alpha-x 0.1`) or from a scene's ODRAZ_materials_bsdf extension
 // ("alpha_x": 0.1). Names are normalised to snake_case; a value is one number,
-// three numbers (an RGB triple) or a string (a preset name).
+// three numbers (an RGB triple) or a string (a preset name, or true / false).
 #pragma once
 
 #include <algorithm>
@@ -102,6 +102,20 @@ class ParamReader {
     return it->second.text;
   }
 
+  // A switch: the text true or false, or the number 1 or 0.
+  bool boolean(const std::string& name, bool fallback) {
+    used_.insert(name);
+    const auto it = params_.find(name);
+    if (it == params_.end()) return fallback;
+    const ParamValue& v = it->second;
+    if (v.text == "true") return true;
+    if (v.text == "false") return false;
+    if (v.text.empty() && v.numbers.size() == 1 && (v.numbers[0] == 1.0f || v.numbers[0] == 0.0f))
+      return v.numbers[0] == 1.0f;
+    fail(name, "must be true or false (or 1 or 0), got '" + (v.text.empty() ? describe_numbers(v.numbers) : v.text) +
+                   "'");
+  }
+
   // Raw access for parameters that may be a number or a preset name.
   const ParamValue* raw(const std::string& name) {
     used_.insert(name);
@@ -121,6 +135,11 @@ class ParamReader {
   }
 
  private:
+  static std::string describe_numbers(const std::vector<float>& n) {
+    std::string s;
+    for (float x : n) s += (s.empty() ? "" : ",") + fmt(x);
+    return s;
+  }
   static std::string fmt(float x) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%g", double(x));
