@@ -253,6 +253,7 @@ inline AnyLobe make_lobe(std::string_view name, const ParamReader::Map& params) 
     rd.eta = p.number("eta", 1.5f, 1e-3f, 1e3f);
     rd.masking = detail::masking_param(p, false);
     rd.sampling = detail::sampling_param(p);
+    rd.multiscatter = p.boolean("multiscatter", false);
     out = rd;
   } else if (n == "coated-diffuse") {
     const Spectrum rho = detail::albedo_param(p, "rho", Spectrum(0.5f));
@@ -289,7 +290,8 @@ inline std::string lobe_help() {
       "  lafortune         rho_d (0); config cosine|retroreflective|off-specular (rho_s, n, cz)\n"
       "                    or custom: lobe_1 .. lobe_4 = cx,cy,cz,n,rho (or r,g,b)\n"
       "  rough-dielectric  eta (1.5), alpha | alpha_x,alpha_y | roughness (alpha 0.1); distribution;\n"
-      "                    masking smith-correlated|smith-separable; sampling\n"
+      "                    masking smith-correlated|smith-separable; sampling;\n"
+      "                    multiscatter true|false (false): Kulla-Conty multiple-scattering energy\n"
       "  coated-diffuse    rho (number, r,g,b or preset; 0.5) under a smooth coat of eta (1.5);\n"
       "                    model kelemen|interreflection (base-coat inter-reflection)\n";
 }

@@ -41,19 +41,40 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <tuple>
 
 #include "odraz/fresnel.h"
 #include "odraz/microfacet.h"
 
 namespace odraz {
 
-class MicrofacetAlbedoTable {
+// E(mu, alpha) on the nodes above with its exact E_avg(alpha), from an
+// estimator of one node: estimate(mu, alpha) -> double in [0, 1].
+class AlbedoTable {
  public:
   static constexpr int kMu = 32, kRough = 32;
   static constexpr int kSamples = 512;  // lattice points per node
 
-  // The table of a distribution type and masking term, built at first use.
-  static const MicrofacetAlbedoTable& get(MicrofacetType type, MaskingKind masking);
+  template <class Estimate>
+  explicit AlbedoTable(Estimate&& estimate) {
+    for (int j = 0; j < kRough; ++j) {
+      const float alpha = sqr(node_r(j));
+      for (int i = 0; i < kMu; ++i) e_[size_t(i * kRough + j)] = float(std::clamp(estimate(node_mu(i), alpha), 0.0, 1.0));
+      // E_avg = 2 integral E(mu) mu dmu of the piecewise-linear E: on [a, b]
+      // with end values ea, eb, integral = (b - a) (ea (2a + b) + eb (a + 2b)) / 6.
+      double s = 0.0;
+      for (int i = 0; i + 1 < kMu; ++i) {
+        const double a = node_mu(i), b = node_mu(i + 1);
+        const double ea = e_[size_t(i * kRough + j)], eb = e_[size_t((i + 1) * kRough + j)];
+        s += (b - a) * (ea * (2.0 * a + b) + eb * (a + 2.0 * b)) / 6.0;
+      }
+      e_avg_[size_t(j)] = float(std::clamp(2.0 * s, 0.0, 1.0));
+    }
+  }
 
   static float node_mu(int i) { return sqr(float(i) / float(kMu - 1)); }
   static float node_r(int j) { return float(j) / float(kRough - 1); }
@@ -89,13 +110,7 @@ class MicrofacetAlbedoTable {
     return (lo * li) / (kPi * d);
   }
 
-  // The estimate of one node's E (the table's construction, exposed for
-  // tests): E(mu) for the isotropic distribution of alpha with F = 1.
-  static double estimate(MicrofacetType type, MaskingKind masking, float mu, float alpha, int samples = kSamples);
-
  private:
-  MicrofacetAlbedoTable(MicrofacetType type, MaskingKind masking);
-
   static void locate(float mu, float alpha, int* i0, float* a, int* j0, float* b) {
     const float m = std::clamp(std::abs(mu), 0.0f, 1.0f);  // Guard: NaN reads as 0 via !(m > 0)
     const float mm = m > 0.0f ? m : 0.0f;
@@ -111,6 +126,27 @@ class MicrofacetAlbedoTable {
   std::array<float, kRough> e_avg_{};
 };
 
+// The reflection lobe's table (F = 1), per distribution type and masking.
+class MicrofacetAlbedoTable : public AlbedoTable {
+ public:
+  // The table of a distribution type and masking term, built at first use.
+  static const MicrofacetAlbedoTable& get(MicrofacetType type, MaskingKind masking);
+
+  // The estimate of one node's E (the table's construction, exposed for
+  // tests): E(mu) for the isotropic distribution of alpha with F = 1.
+  static double estimate(MicrofacetType type, MaskingKind masking, float mu, float alpha, int samples = kSamples);
+
+ private:
+  MicrofacetAlbedoTable(MicrofacetType type, MaskingKind masking)
+      : AlbedoTable([&](float mu, float alpha) { return estimate(type, masking, mu, alpha); }) {}
+};
+
+// The point set of the estimators: a rank-1 (golden-ratio) lattice,
+// u_k = ((k + 1/2) / N, frac((k + 1/2) / phi)).
+inline Vec2 albedo_lattice_point(int k, int n) {
+  return {float((k + 0.5) / n), float(std::fmod((k + 0.5) * 0.61803398874989485, 1.0))};
+}
+
 inline double MicrofacetAlbedoTable::estimate(MicrofacetType type, MaskingKind masking, float mu, float alpha,
                                               int samples) {
   const MicrofacetDistribution d{type, alpha, alpha};
@@ -120,9 +156,7 @@ inline double MicrofacetAlbedoTable::estimate(MicrofacetType type, MaskingKind m
   const float area = d.projected_area(wo);  // G1(wo) = c / area
   double sum = 0.0;
   for (int k = 0; k < samples; ++k) {
-    // A rank-1 (golden-ratio) lattice: u = ((k + 1/2) / N, frac((k + 1/2) / phi)).
-    const Vec2 u(float((k + 0.5) / samples), float(std::fmod((k + 0.5) * 0.61803398874989485, 1.0)));
-    const Vec3 m = d.sample_visible(wo, u);
+    const Vec3 m = d.sample_visible(wo, albedo_lattice_point(k, samples));
     if (!(glm::dot(wo, m) > 0.0f)) continue;
     const Vec3 wi = reflect(wo, m);
     if (!(wi.z > 0.0f)) continue;  // reflected below the horizon: lost
@@ -130,22 +164,6 @@ inline double MicrofacetAlbedoTable::estimate(MicrofacetType type, MaskingKind m
     sum += double(d.G(wo, wi, m, masking)) * double(area) / double(c);
   }
   return std::clamp(sum / samples, 0.0, 1.0);
-}
-
-inline MicrofacetAlbedoTable::MicrofacetAlbedoTable(MicrofacetType type, MaskingKind masking) {
-  for (int j = 0; j < kRough; ++j) {
-    const float alpha = sqr(node_r(j));
-    for (int i = 0; i < kMu; ++i) e_[size_t(i * kRough + j)] = float(estimate(type, masking, node_mu(i), alpha));
-    // E_avg = 2 integral E(mu) mu dmu of the piecewise-linear E: on [a, b]
-    // with end values ea, eb, integral = (b - a) (ea (2a + b) + eb (a + 2b)) / 6.
-    double s = 0.0;
-    for (int i = 0; i + 1 < kMu; ++i) {
-      const double a = node_mu(i), b = node_mu(i + 1);
-      const double ea = e_[size_t(i * kRough + j)], eb = e_[size_t((i + 1) * kRough + j)];
-      s += (b - a) * (ea * (2.0 * a + b) + eb * (a + 2.0 * b)) / 6.0;
-    }
-    e_avg_[size_t(j)] = float(std::clamp(2.0 * s, 0.0, 1.0));
-  }
 }
 
 inline const MicrofacetAlbedoTable& MicrofacetAlbedoTable::get(MicrofacetType type, MaskingKind masking) {
@@ -170,6 +188,66 @@ inline const MicrofacetAlbedoTable& MicrofacetAlbedoTable::get(MicrofacetType ty
   static const MicrofacetAlbedoTable t(T::Beckmann, K::SmithHeightCorrelated);
   return t;
 }
+
+// ---- The rough dielectric (odraz/lobes/rough_dielectric.h) ----
+// E(mu, alpha; eta) = reflection + transmission albedo of the single-
+// scattering BSDF with its exact Fresnel, in importance transport (where a
+// lossless interface keeps exactly 1), for wo outside (z > 0) and relative
+// IOR eta; from inside it is the same with 1/eta. Estimator: a visible normal
+// m, then both branches with their Fresnel weights (no random choice):
+//   F(wo.m) G(wo, w_r) / G1(wo) + (1 - F(wo.m)) G(wo, w_t) / G1(wo),
+// the weights f |cos| / pdf of RoughDielectric::sample() in importance mode.
+inline double estimate_dielectric_albedo(MicrofacetType type, MaskingKind masking, float mu, float alpha, float eta,
+                                         int samples = AlbedoTable::kSamples) {
+  const MicrofacetDistribution d{type, alpha, alpha};
+  const float c = std::clamp(mu, 1e-4f, 1.0f);  // Guard: as in MicrofacetAlbedoTable::estimate
+  const Vec3 wo(safe_sqrt(1.0f - c * c), 0.0f, c);
+  const double w = double(d.projected_area(wo)) / double(c);  // 1 / G1(wo)
+  double sum = 0.0;
+  for (int k = 0; k < samples; ++k) {
+    const Vec3 m = d.sample_visible(wo, albedo_lattice_point(k, samples));
+    const float dot_o = glm::dot(wo, m);
+    if (!(dot_o > 0.0f)) continue;
+    const float f = fresnel_dielectric(dot_o, eta);
+    const Vec3 wr = reflect(wo, m);
+    if (wr.z > 0.0f) sum += double(f) * double(d.G(wo, wr, m, masking)) * w;
+    Vec3 wt;
+    if (f < 1.0f && refract(wo, m, eta, nullptr, &wt) && wt.z < 0.0f)
+      sum += double(1.0f - f) * double(d.G(wo, safe_normalize(wt, -wo), m, masking)) * w;
+  }
+  return std::clamp(sum / samples, 0.0, 1.0);
+}
+
+// The two tables of one rough dielectric: wo outside (eta) and inside (1 / eta).
+struct DielectricAlbedoTables {
+  AlbedoTable outside, inside;
+
+  DielectricAlbedoTables(MicrofacetType type, MaskingKind masking, float eta)
+      : outside([&](float mu, float alpha) { return estimate_dielectric_albedo(type, masking, mu, alpha, eta); }),
+        inside([&](float mu, float alpha) { return estimate_dielectric_albedo(type, masking, mu, alpha, 1.0f / eta); }) {}
+
+  // The tables for (type, masking, eta), built at the first use of that
+  // combination (~0.5 s for GGX in a release build) and kept for the
+  // process: a cache under a mutex, with a per-thread memo of the last
+  // combination so a render's lookups do not take the lock.
+  static const DielectricAlbedoTables& get(MicrofacetType type, MaskingKind masking, float eta) {
+    using Key = std::tuple<int, int, uint32_t>;
+    uint32_t bits;
+    std::memcpy(&bits, &eta, sizeof bits);
+    const Key key{int(type), int(masking), bits};
+    thread_local Key last_key{-1, -1, 0};
+    thread_local const DielectricAlbedoTables* last = nullptr;
+    if (last && key == last_key) return *last;
+    static std::mutex mutex;
+    static std::map<Key, std::unique_ptr<const DielectricAlbedoTables>> cache;
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, std::make_unique<const DielectricAlbedoTables>(type, masking, eta)).first;
+    last_key = key;
+    last = it->second.get();
+    return *last;
+  }
+};
 
 // F_avg = 2 integral_0^1 F(mu) mu dmu per channel: closed form for F = 1 and
 // Schlick (F0 + (1 - F0) / 21), else 16-point Gauss-Legendre in mu (the

@@ -23,6 +23,23 @@
 //     with weight 1 (the transmission lobe's width scales with |eta - 1| and
 //     is a delta in the limit; F = 0 at eta = 1).
 //   both alphas < kSmoothAlpha: a smooth dielectric (mirror + Snell refraction).
+//
+// multiscatter (Kulla & Conty 2017; odraz/microfacet_albedo.h): the energy
+// single scattering loses, 1 - E_s(mu) on side s (E_out with eta, E_in with
+// 1/eta: R + T albedos in importance transport), is added back by
+//   reflection on side s:  f = A_s (1 - E_s(mu_o)) (1 - E_s(mu_i))
+//   transmission:          Y = B (1 - E_side(wo)(mu_o)) (1 - E_side(wi)(mu_i)),
+//                          f = eta_o^2 Y (Radiance) or eta_i^2 Y (Importance), as f_t above,
+//   A_out = (1 - x_out) / (pi (1 - Eavg_out)),  A_in = (1 - x_in) / (pi (1 - Eavg_in)),
+//   B = x_out / (eta^2 pi (1 - Eavg_in)),  x_in = x_out (1 - Eavg_out) / (eta^2 (1 - Eavg_in)),
+// x_s being the share of side s's compensation energy that crosses the
+// interface: x_out = 1 - F_avg(eta) (the transmittance of the smooth
+// interface to cosine-distributed light), capped so that x_in <= 1. Then each
+// side's compensated albedo is E_s + (1 - E_s) ((1 - x_s) + x_s) = 1 exactly
+// for the tables' E, and Y is symmetric (generalised reciprocity). Sampled
+// with probability p_ms = 1 - E_side(wo)(mu_o): cosine-distributed, through
+// the interface with probability x_side(wo);
+//   pdf = (1 - p_ms) pdf_ss + p_ms (x or 1 - x) |cos theta_i| / pi.
 #pragma once
 
 #include <string>
@@ -31,6 +48,8 @@
 #include "odraz/bsdf.h"
 #include "odraz/fresnel.h"
 #include "odraz/microfacet.h"
+#include "odraz/microfacet_albedo.h"
+#include "odraz/sampling.h"
 
 namespace odraz {
 
@@ -42,6 +61,7 @@ struct RoughDielectric {
   float eta = 1.5f;  // eta_inside / eta_outside
   MaskingKind masking = MaskingKind::SmithHeightCorrelated;  // SmithSeparable or SmithHeightCorrelated
   MicrofacetSampling sampling = MicrofacetSampling::VisibleNormals;
+  bool multiscatter = false;  // Kulla-Conty energy compensation (see above)
 
   std::string check() const {
     if (std::string e = distribution.check(); !e.empty()) return std::string(name) + ": " + e;
@@ -70,6 +90,75 @@ struct RoughDielectric {
   }
 
   Spectrum eval(Vec3 wo, Vec3 wi, TransportMode mode = TransportMode::Radiance) const {
+    const Spectrum f = single_scatter_eval(wo, wi, mode);
+    if (!multiscatter) return f;
+    const Compensation k = compensation();
+    return k.valid ? f + Spectrum(multiscatter_eval(k, wo, wi, mode)) : f;
+  }
+
+  float pdf(Vec3 wo, Vec3 wi, TransportMode mode = TransportMode::Radiance) const {
+    const float p = single_scatter_pdf(wo, wi, mode);
+    if (!multiscatter) return p;
+    const Compensation k = compensation();
+    if (!k.valid || wo.z == 0.0f || wi.z == 0.0f) return p;
+    const float p_ms = k.probability(wo.z);
+    const float x = k.crossing(wo.z);
+    return (1.0f - p_ms) * p + p_ms * (wo.z * wi.z < 0.0f ? x : 1.0f - x) * std::abs(wi.z) * kInvPi;
+  }
+
+  // The compensation's constants for this lobe (valid = false without
+  // multiscatter, for the delta limits, and where a side loses less than
+  // 1e-6 of its energy on average: then nothing is added).
+  struct Compensation {
+    bool valid = false;
+    const AlbedoTable* out = nullptr;  // E_out (wo above, eta)
+    const AlbedoTable* in = nullptr;   // E_in (wo below, 1 / eta)
+    float alpha = 0.0f, a_out = 0.0f, a_in = 0.0f, b = 0.0f, x_out = 0.0f, x_in = 0.0f;
+    float loss(float cos_theta) const {  // 1 - E_side(mu)
+      const AlbedoTable& t = cos_theta > 0.0f ? *out : *in;
+      return std::max(0.0f, 1.0f - t.E(std::abs(cos_theta), alpha));
+    }
+    float probability(float cos_o) const { return std::clamp(loss(cos_o), 0.0f, 1.0f); }
+    float crossing(float cos_o) const { return cos_o > 0.0f ? x_out : x_in; }
+  };
+  Compensation compensation() const {
+    Compensation k;
+    if (!multiscatter || index_matched() || smooth()) return k;
+    const DielectricAlbedoTables& t = DielectricAlbedoTables::get(distribution.type, masking_used(), eta);
+    k.out = &t.outside;
+    k.in = &t.inside;
+    k.alpha = std::sqrt(distribution.ax() * distribution.ay());  // the tables are isotropic
+    const float lo = 1.0f - t.outside.E_avg(k.alpha), li = 1.0f - t.inside.E_avg(k.alpha);
+    if (!(lo > 1e-6f) || !(li > 1e-6f)) return k;
+    const float e2 = eta * eta;
+    // x_out = 1 - F_avg(eta), capped so that x_in = x_out lo / (eta^2 li) <= 1.
+    const float cap = std::min(1.0f, e2 * li / lo);
+    k.x_out = std::clamp(1.0f - fresnel_average(Fresnel::dielectric(eta)).r, 0.0f, cap);
+    k.x_in = std::clamp(k.x_out * lo / (e2 * li), 0.0f, 1.0f);
+    k.a_out = (1.0f - k.x_out) / (kPi * lo);
+    k.a_in = (1.0f - k.x_in) / (kPi * li);
+    k.b = k.x_out / (e2 * kPi * li);
+    k.valid = std::isfinite(k.a_out) && std::isfinite(k.a_in) && std::isfinite(k.b);
+    return k;
+  }
+
+  // The compensation lobe alone. Symmetric: the reflection part bit for bit,
+  // Y for transmission (f / eta_o^2 in radiance transport) to rounding.
+  float multiscatter_eval(const Compensation& k, Vec3 wo, Vec3 wi, TransportMode mode) const {
+    if (!k.valid || wo.z == 0.0f || wi.z == 0.0f) return 0.0f;
+    const float lo = k.loss(wo.z), li = k.loss(wi.z);
+    float f;
+    if (wo.z * wi.z > 0.0f) {
+      f = (wo.z > 0.0f ? k.a_out : k.a_in) * (lo * li);
+    } else {
+      const float eta_o = wo.z > 0.0f ? 1.0f : eta, eta_i = wi.z > 0.0f ? 1.0f : eta;
+      f = k.b * (lo * li) * sqr(mode == TransportMode::Radiance ? eta_o : eta_i);
+    }
+    return std::isfinite(f) && f > 0.0f ? f : 0.0f;
+  }
+
+  // The single-scattering BSDF (Walter et al. 2007), all of the lobe without multiscatter.
+  Spectrum single_scatter_eval(Vec3 wo, Vec3 wi, TransportMode mode = TransportMode::Radiance) const {
     Geometry g;
     if (!setup(wo, wi, &g)) return Spectrum(0.0f);
     const float d = distribution.D(g.m);
@@ -88,7 +177,7 @@ struct RoughDielectric {
     return std::isfinite(f) && f > 0.0f ? Spectrum(f) : Spectrum(0.0f);
   }
 
-  float pdf(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
+  float single_scatter_pdf(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
     Geometry g;
     if (!setup(wo, wi, &g)) return 0.0f;
     const float pm = distribution.pdf_m(wo, g.m, sampling);
@@ -128,6 +217,23 @@ struct RoughDielectric {
       float ft = (1.0f - r) / std::abs(wi.z);
       if (mode == TransportMode::Radiance) ft /= sqr(etap);
       return make_sample(Spectrum(ft), wi, 1.0f - r, BsdfFlags::SpecularTransmission, etap);
+    }
+    if (multiscatter) {
+      const Compensation k = compensation();
+      const float p_ms = k.valid ? k.probability(wo.z) : 0.0f;
+      if (uc < p_ms) {
+        // The compensation lobe: cosine-distributed, through the interface
+        // with probability x (uc re-used for that choice).
+        const bool cross = uc / p_ms < k.crossing(wo.z);
+        Vec3 wi = sample_cosine_hemisphere(u);
+        if (!(wi.z > 0.0f)) return {};  // Guard: a tangent direction has no density
+        if ((wo.z > 0.0f) == cross) wi.z = -wi.z;
+        return make_sample(eval(wo, wi, mode), wi, pdf(wo, wi, mode),
+                           cross ? BsdfFlags::GlossyTransmission : BsdfFlags::GlossyReflection,
+                           cross ? (wo.z > 0.0f ? eta : 1.0f / eta) : 1.0f);
+      }
+      // Guard: p_ms < 1 here (uc < 1); the rescaled uc stays below 1.
+      if (p_ms > 0.0f) uc = std::min((uc - p_ms) / (1.0f - p_ms), kOneMinusEpsilon);
     }
     const Vec3 m = distribution.sample_m(wo, u, sampling);
     const float dot_o = glm::dot(wo, m);
