@@ -197,8 +197,12 @@ inline const MicrofacetAlbedoTable& MicrofacetAlbedoTable::get(MicrofacetType ty
 // m, then both branches with their Fresnel weights (no random choice):
 //   F(wo.m) G(wo, w_r) / G1(wo) + (1 - F(wo.m)) G(wo, w_t) / G1(wo),
 // the weights f |cos| / pdf of RoughDielectric::sample() in importance mode.
+// 1024 points per node (the Fresnel term's kink at the critical angle slows
+// the lattice's convergence): node error <= 2.1e-3 against 32768-point
+// estimates (every third node, eta 1.5 and 1/1.5), 1.0e-3 with 2048.
+inline constexpr int kDielectricAlbedoSamples = 1024;
 inline double estimate_dielectric_albedo(MicrofacetType type, MaskingKind masking, float mu, float alpha, float eta,
-                                         int samples = AlbedoTable::kSamples) {
+                                         int samples = kDielectricAlbedoSamples) {
   const MicrofacetDistribution d{type, alpha, alpha};
   const float c = std::clamp(mu, 1e-4f, 1.0f);  // Guard: as in MicrofacetAlbedoTable::estimate
   const Vec3 wo(safe_sqrt(1.0f - c * c), 0.0f, c);
@@ -227,7 +231,7 @@ struct DielectricAlbedoTables {
         inside([&](float mu, float alpha) { return estimate_dielectric_albedo(type, masking, mu, alpha, 1.0f / eta); }) {}
 
   // The tables for (type, masking, eta), built at the first use of that
-  // combination (~0.5 s for GGX in a release build) and kept for the
+  // combination (~1 s for GGX in a release build) and kept for the
   // process: a cache under a mutex, with a per-thread memo of the last
   // combination so a render's lookups do not take the lock.
   static const DielectricAlbedoTables& get(MicrofacetType type, MaskingKind masking, float eta) {

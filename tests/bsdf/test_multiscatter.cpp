@@ -2,6 +2,7 @@
 // lobe (odraz/microfacet_albedo.h, TorranceSparrow::multiscatter) and of the
 // boolean lobe parameter that switches it (odraz/params.h, lobe_factory.h).
 #include <odraz/lobe_factory.h>
+#include <odraz/lobes/rough_dielectric.h>
 #include <odraz/lobes/torrance_sparrow.h>
 #include <odraz/microfacet_albedo.h>
 
@@ -317,6 +318,106 @@ TEST(Multiscatter, TableLookup) {
   EXPECT_NEAR(t.E_avg(1.0f), 0.409, 0.01);
 }
 
+// ---- rough dielectric ----
+
+RoughDielectric make_rd(float alpha, float eta, MaskingKind k = MaskingKind::SmithHeightCorrelated,
+                        MicrofacetSampling s = MicrofacetSampling::VisibleNormals) {
+  RoughDielectric rd;
+  rd.distribution = MicrofacetDistribution::ggx(alpha);
+  rd.eta = eta;
+  rd.masking = k;
+  rd.sampling = s;
+  rd.multiscatter = true;
+  return rd;
+}
+
+// What a lossless interface conserves: from either side, reflection plus
+// transmission in importance transport (odraz/albedo.h's default) is 1. With
+// multiscatter that holds at every roughness: each point a 8e5-sample
+// estimate, |a - 1| <= 4 sigma + kDielectricTableError with the bound itself
+// asserted below 0.5 %; outside and inside (wo below the surface, where total
+// internal reflection is part of the single-scattering lobe), eta 1.5 (which
+// also tests 1 / 1.5 from inside) and 1.33. Without multiscatter the lobe
+// loses energy (asserted at alpha >= 0.7 from inside, by > 5 sigma).
+// kDielectricTableError: the node error of the R + T tables against
+// 32768-point estimates (measured 2.1e-3 over every third node, eta 1.5 and
+// 1/1.5; microfacet_albedo.h).
+constexpr double kDielectricTableError = 2.5e-3;
+TEST(Multiscatter, DielectricWhiteFurnace) {
+  std::printf("rough dielectric R + T (importance), single / compensated (8e5 samples)\n");
+  for (auto [eta, alphas] : {std::pair{1.5f, std::vector<float>{0.05f, 0.3f, 0.7f, 1.0f}},
+                             std::pair{1.33f, std::vector<float>{0.5f}}})
+    for (float alpha : alphas) {
+      const RoughDielectric ms = make_rd(alpha, eta);
+      RoughDielectric ss = ms;
+      ss.multiscatter = false;
+      std::printf("eta %.2f alpha %.2f", eta, alpha);
+      for (float side : {1.0f, -1.0f})
+        for (float t : {0.0f, 40.0f, 70.0f, 80.0f}) {
+          Vec3 wo = check::direction_at_theta_deg(t, 0.3f);
+          wo.z *= side;
+          const AlbedoEstimate a = estimate_albedo(ms, wo, 800000, 61);
+          const double bound = 4.0 * a.std_error.r + kDielectricTableError;
+          ASSERT_LE(bound, 5e-3) << "too few samples for the 0.5 % statement";
+          EXPECT_NEAR(a.mean.r, 1.0, bound) << "eta=" << eta << " alpha=" << alpha << " wo.z=" << wo.z;
+          const AlbedoEstimate b = estimate_albedo(ss, wo, 100000, 62);
+          if (alpha >= 0.7f && side < 0.0f) {
+            EXPECT_LT(b.mean.r, 1.0f - 5.0f * b.std_error.r) << "alpha=" << alpha;
+          }
+          std::printf(" %s%.0f:%.3f/%.4f", side > 0.0f ? "+" : "-", t, b.mean.r, a.mean.r);
+        }
+      std::printf("\n");
+    }
+}
+
+// Generalised reciprocity f(a, b) / eta_a^2 = f(b, a) / eta_b^2 (radiance
+// transport) with multiscatter, to the shared 1e-4 for refraction, for both
+// masking terms, anisotropy, eta > 1 and < 1; chi-square and weight
+// consistency of the mixture sampler from both sides, Sidak over all 8; and
+// never NaN on the hard directions (alpha 1e-6 to 1e4, eta 1 + 1e-4, 1,
+// 1e3; each eta builds its tables, ~1 s).
+TEST(Multiscatter, DielectricReciprocityChiSquareAndHardCases) {
+  std::vector<RoughDielectric> lobes = {make_rd(0.5f, 1.5f), make_rd(0.5f, 1.5f, MaskingKind::SmithSeparable),
+                                        make_rd(1.0f, 0.7f)};
+  RoughDielectric aniso = make_rd(0.3f, 1.33f);
+  aniso.distribution = MicrofacetDistribution::ggx(0.1f, 0.7f);
+  lobes.push_back(aniso);
+  for (const auto& rd : lobes) lobetest::expect_reciprocal(rd, 1e-4, rd.eta);
+
+  const std::vector<std::pair<RoughDielectric, Vec3>> cases = {
+      {make_rd(0.7f, 1.5f), Vec3(0, 0, 1)},
+      {make_rd(0.7f, 1.5f), check::direction_at_theta_deg(60.0f, 0.4f)},
+      {make_rd(0.7f, 1.5f), Vec3(0.6f, 0.0f, -0.8f)},
+      {make_rd(0.7f, 1.5f), Vec3(0.95f, 0.0f, -0.3122499f)},  // beyond the critical angle
+      {make_rd(0.3f, 1.5f, MaskingKind::SmithHeightCorrelated, MicrofacetSampling::FullDistribution),
+       check::direction_at_theta_deg(45.0f, 0.2f)},
+      {make_rd(1.0f, 1.33f, MaskingKind::SmithSeparable), check::direction_at_theta_deg(80.0f, 0.9f)},
+      {aniso, check::direction_at_theta_deg(30.0f, 1.0f)},
+      {make_rd(0.5f, 0.7f), Vec3(0, 0, 1)},
+  };
+  for (const auto& [rd, wo] : cases) {
+    check::ChiSquareOptions opt;
+    opt.samples = 200000;
+    opt.integration_steps = 16;
+    opt.tests = int(cases.size());
+    const check::ChiSquareResult r = check::chi_square(rd, wo, opt);
+    EXPECT_TRUE(r.pass) << "eta=" << rd.eta << " wo.z=" << wo.z << ": " << r.message << " p=" << r.p_value;
+    EXPECT_LE(r.max_weight_error, 1e-3) << "eta=" << rd.eta << " wo.z=" << wo.z;
+    EXPECT_LE(r.max_pdf_error, 1e-3) << "eta=" << rd.eta << " wo.z=" << wo.z;
+  }
+
+  for (float eta : {1.0001f, 1.0f, 1e3f})
+    for (auto [ax, ay] : {std::pair{1e-6f, 1e-6f}, std::pair{1e-3f, 1e-3f}, std::pair{1.0f, 0.01f},
+                          std::pair{kMaxAlpha, kMaxAlpha}}) {
+      RoughDielectric rd = make_rd(0.5f, eta);
+      rd.distribution = MicrofacetDistribution::ggx(ax, ay);
+      lobetest::expect_finite_everywhere(rd, "eta=" + std::to_string(eta) + " ax=" + std::to_string(ax));
+    }
+  // eta = 1 is the index-matched delta: no compensation.
+  EXPECT_FALSE(make_rd(0.5f, 1.0f).compensation().valid);
+  EXPECT_EQ(make_rd(0.5f, 1.0f).flags(), BsdfFlags::SpecularTransmission);
+}
+
 // The lobe parameter: multiscatter true|false|1|0, default false; anything
 // else is refused naming the parameter.
 TEST(Multiscatter, Parameter) {
@@ -337,4 +438,7 @@ TEST(Multiscatter, Parameter) {
     }
   }
   EXPECT_NE(lobe_help().find("multiscatter"), std::string::npos);
+  EXPECT_FALSE(std::get<RoughDielectric>(make_lobe("rough-dielectric", {})).multiscatter);
+  EXPECT_TRUE(std::get<RoughDielectric>(make_lobe("rough-dielectric", {{"multiscatter", parse_param_value("true")}}))
+                  .multiscatter);
 }
