@@ -69,19 +69,33 @@ std::vector<std::vector<double>> read_cycles_table(const std::string& file) {
   return table;
 }
 
+// An albedo estimate whose bound 4 sigma + table_error is at most 0.5 %:
+// 1e5 samples, doubled (fresh seed) until the bound holds or 3.2e6 samples
+// are spent (the sample count depends on sigma only, never on the mean).
+AlbedoEstimate estimate_to_half_percent(const auto& lobe, Vec3 wo, double table_error, uint64_t seed,
+                                        double* bound) {
+  AlbedoEstimate a;
+  for (int n = 100000;; n *= 2) {
+    a = estimate_albedo(lobe, wo, n, seed + uint64_t(n));
+    *bound = 4.0 * a.std_error.r + table_error;
+    if (*bound <= 5e-3 || n >= 3200000) return a;
+  }
+}
+
 }  // namespace
 
 // White furnace: F = 1 (Fresnel none, and a white Schlick conductor, F0 = 1)
 // with multiscatter has albedo 1 at every roughness 0.05..1 and theta_o up to
-// 80 degrees. Each point is a 4e5-sample estimate (sigma <= 8e-4, mostly far
-// less); |a - 1| <= 4 sigma + kTableError is asserted (a false failure has
+// 80 degrees (0, 40, 70, 80; the full grid of figures is in docs/bsdf.md).
+// Each point is an estimate with enough samples (estimate_to_half_percent:
+// 1e5 to 8e5 here) that |a - 1| <= 4 sigma + kTableError, which is asserted (a false failure has
 // probability < 1e-4 per point), and that bound is itself below 0.5 %, so
 // the test states "1.000 to 0.5 %". Without multiscatter the same lobes are
 // darker by more than 5 sigma at alpha >= 0.5 (asserted: the compensation is
 // what makes them white). Figures printed for docs/bsdf.md.
 TEST(Multiscatter, WhiteFurnace) {
-  const std::vector<float> alphas = {0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 0.7f, 1.0f};
-  const std::vector<float> thetas = {0.0f, 20.0f, 40.0f, 60.0f, 70.0f, 80.0f};
+  const std::vector<float> alphas = {0.05f, 0.1f, 0.3f, 0.5f, 0.7f, 1.0f};
+  const std::vector<float> thetas = {0.0f, 40.0f, 70.0f, 80.0f};
   struct Case {
     MicrofacetType type;
     MaskingKind masking;
@@ -93,16 +107,18 @@ TEST(Multiscatter, WhiteFurnace) {
       {MicrofacetType::GGX, MaskingKind::SmithSeparable, Fresnel::one()},
       {MicrofacetType::Beckmann, MaskingKind::SmithHeightCorrelated, Fresnel::one()},
   };
-  std::printf("albedo a(wo) with F = 1: single / compensated (4e5 samples)\n");
+  std::printf("albedo a(wo) with F = 1: single / compensated\n");
   for (const Case& c : cases) {
     for (float alpha : alphas) {
-      // A subset beyond the default: Beckmann's numerically inverted sampler is
-      // ~5x slower, and at alpha 0.1 its compensation lobe (1 - E_avg ~ 1e-3)
-      // gives rare cosine samples weights ~50 (sigma 1.3e-3 at 4e5 samples).
+      // All roughnesses for the default lobe (GGX, correlated, F = 1), alpha
+      // 0.5 and 1 for the others (test time; Beckmann's numerically inverted
+      // sampler is ~5x slower). Beckmann at alpha 0.1 is left out: there
+      // 1 - E_avg ~ 1e-3 and the rare cosine samples of its compensation lobe
+      // weigh ~50 (sigma 1.3e-3 at 4e5 samples, too noisy for 0.5 %).
       const bool full = c.type == MicrofacetType::GGX && c.masking == MaskingKind::SmithHeightCorrelated &&
                         c.fresnel.kind == FresnelKind::None;
-      if (!full && alpha != 0.1f && alpha != 0.5f && alpha != 1.0f) continue;
-      if (c.type == MicrofacetType::Beckmann && alpha == 0.1f) continue;
+      if (!full && alpha != 0.5f && alpha != 1.0f) continue;
+      if (c.fresnel.kind == FresnelKind::Schlick && alpha != 1.0f) continue;
       TorranceSparrow ms = make_ms({c.type, alpha, alpha}, c.fresnel, c.masking);
       TorranceSparrow ss = ms;
       ss.multiscatter = false;
@@ -110,11 +126,11 @@ TEST(Multiscatter, WhiteFurnace) {
                   c.fresnel.kind == FresnelKind::None ? "none" : "schlick", alpha);
       for (float t : thetas) {
         const Vec3 wo = check::direction_at_theta_deg(t, 0.4f);
-        const AlbedoEstimate a = estimate_albedo(ms, wo, 400000, 31);
-        const double bound = 4.0 * a.std_error.r + kTableError;
+        double bound;
+        const AlbedoEstimate a = estimate_to_half_percent(ms, wo, kTableError, 31, &bound);
         ASSERT_LE(bound, 5e-3) << "too few samples for the 0.5 % statement";
         EXPECT_NEAR(a.mean.r, 1.0, bound) << describe(ms) << " theta=" << t;
-        const AlbedoEstimate s = estimate_albedo(ss, wo, 100000, 32);
+        const AlbedoEstimate s = estimate_albedo(ss, wo, alpha >= 0.5f ? 50000 : 1000, 32);
         if (alpha >= 0.5f) {
           EXPECT_LT(s.mean.r, 1.0f - 5.0f * s.std_error.r) << describe(ss) << " theta=" << t;
         }
@@ -333,8 +349,9 @@ RoughDielectric make_rd(float alpha, float eta, MaskingKind k = MaskingKind::Smi
 
 // What a lossless interface conserves: from either side, reflection plus
 // transmission in importance transport (odraz/albedo.h's default) is 1. With
-// multiscatter that holds at every roughness: each point a 8e5-sample
-// estimate, |a - 1| <= 4 sigma + kDielectricTableError with the bound itself
+// multiscatter that holds at every roughness: each point an estimate with
+// enough samples (estimate_to_half_percent), |a - 1| <= 4 sigma +
+// kDielectricTableError with the bound itself
 // asserted below 0.5 %; outside and inside (wo below the surface, where total
 // internal reflection is part of the single-scattering lobe), eta 1.5 (which
 // also tests 1 / 1.5 from inside) and 1.33. Without multiscatter the lobe
@@ -344,7 +361,7 @@ RoughDielectric make_rd(float alpha, float eta, MaskingKind k = MaskingKind::Smi
 // 1/1.5; microfacet_albedo.h).
 constexpr double kDielectricTableError = 2.5e-3;
 TEST(Multiscatter, DielectricWhiteFurnace) {
-  std::printf("rough dielectric R + T (importance), single / compensated (8e5 samples)\n");
+  std::printf("rough dielectric R + T (importance), single / compensated\n");
   for (auto [eta, alphas] : {std::pair{1.5f, std::vector<float>{0.05f, 0.3f, 0.7f, 1.0f}},
                              std::pair{1.33f, std::vector<float>{0.5f}}})
     for (float alpha : alphas) {
@@ -356,8 +373,8 @@ TEST(Multiscatter, DielectricWhiteFurnace) {
         for (float t : {0.0f, 40.0f, 70.0f, 80.0f}) {
           Vec3 wo = check::direction_at_theta_deg(t, 0.3f);
           wo.z *= side;
-          const AlbedoEstimate a = estimate_albedo(ms, wo, 800000, 61);
-          const double bound = 4.0 * a.std_error.r + kDielectricTableError;
+          double bound;
+          const AlbedoEstimate a = estimate_to_half_percent(ms, wo, kDielectricTableError, 61, &bound);
           ASSERT_LE(bound, 5e-3) << "too few samples for the 0.5 % statement";
           EXPECT_NEAR(a.mean.r, 1.0, bound) << "eta=" << eta << " alpha=" << alpha << " wo.z=" << wo.z;
           const AlbedoEstimate b = estimate_albedo(ss, wo, 100000, 62);

@@ -69,9 +69,12 @@ Ring ring(const render_test::Rendered& img, double lo, double hi) {
 
 TEST(MultiscatterRender, WhiteRoughConductorBallIsWhite) {
   for (float alpha : {0.2f, 0.5f, 1.0f}) {
-    auto st = render_test::settings_with_variance(40, 40, 64, 5);
-    const render_test::Rendered with = render_test::render_scene(ball(alpha, true), st);
-    const render_test::Rendered without = render_test::render_scene(ball(alpha, false), st);
+    // 256 samples per pixel with the compensation (ring standard errors
+    // <= 7e-4), 32 without (only the darkening is asserted there).
+    const render_test::Rendered with =
+        render_test::render_scene(ball(alpha, true), render_test::settings_with_variance(40, 40, 256, 5));
+    const render_test::Rendered without =
+        render_test::render_scene(ball(alpha, false), render_test::settings_with_variance(40, 40, 32, 6));
     for (auto [lo, hi] : {std::pair{0.0, 0.6}, std::pair{0.6, 0.95}}) {
       const Ring a = ring(with, lo, hi), b = ring(without, lo, hi);
       ASSERT_GT(a.pixels, 50);
