@@ -222,13 +222,18 @@ inline double estimate_dielectric_albedo(MicrofacetType type, MaskingKind maskin
   return std::clamp(sum / samples, 0.0, 1.0);
 }
 
-// The two tables of one rough dielectric: wo outside (eta) and inside (1 / eta).
+inline Spectrum fresnel_average(const Fresnel& f);
+
+// The two tables of one rough dielectric: wo outside (eta) and inside
+// (1 / eta), and the smooth interface's F_avg(eta) seen from outside.
 struct DielectricAlbedoTables {
   AlbedoTable outside, inside;
+  float fresnel_average_outside = 0.0f;
 
   DielectricAlbedoTables(MicrofacetType type, MaskingKind masking, float eta)
       : outside([&](float mu, float alpha) { return estimate_dielectric_albedo(type, masking, mu, alpha, eta); }),
-        inside([&](float mu, float alpha) { return estimate_dielectric_albedo(type, masking, mu, alpha, 1.0f / eta); }) {}
+        inside([&](float mu, float alpha) { return estimate_dielectric_albedo(type, masking, mu, alpha, 1.0f / eta); }),
+        fresnel_average_outside(fresnel_average(Fresnel::dielectric(eta)).r) {}
 
   // The tables for (type, masking, eta), built at the first use of that
   // combination (~1 s for GGX in a release build) and kept for the

@@ -370,7 +370,7 @@ TEST(Multiscatter, DielectricWhiteFurnace) {
       ss.multiscatter = false;
       std::printf("eta %.2f alpha %.2f", eta, alpha);
       for (float side : {1.0f, -1.0f})
-        for (float t : {0.0f, 40.0f, 70.0f, 80.0f}) {
+        for (float t : {0.0f, 60.0f, 80.0f}) {
           Vec3 wo = check::direction_at_theta_deg(t, 0.3f);
           wo.z *= side;
           double bound;

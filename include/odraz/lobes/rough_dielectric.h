@@ -133,7 +133,7 @@ struct RoughDielectric {
     const float e2 = eta * eta;
     // x_out = 1 - F_avg(eta), capped so that x_in = x_out lo / (eta^2 li) <= 1.
     const float cap = std::min(1.0f, e2 * li / lo);
-    k.x_out = std::clamp(1.0f - fresnel_average(Fresnel::dielectric(eta)).r, 0.0f, cap);
+    k.x_out = std::clamp(1.0f - t.fresnel_average_outside, 0.0f, cap);
     k.x_in = std::clamp(k.x_out * lo / (e2 * li), 0.0f, 1.0f);
     k.a_out = (1.0f - k.x_out) / (kPi * lo);
     k.a_in = (1.0f - k.x_in) / (kPi * li);
