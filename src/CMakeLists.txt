@@ -5,6 +5,14 @@
 #   image    the only code that knows OpenImageIO
 #   render   integrators, lights, samplers, film
 #   fit      fitting analytic models to measured BRDFs (Ceres); CLI and tests only
+#   api      odraz::render, the installed shared library (include/odraz/render.h)
+#
+# The static libraries are also linked into that shared library: position
+# independent code, and hidden symbols so that it exports its API only (and
+# so that -fPIC costs no inlining: hidden functions cannot be interposed).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
 add_library(odraz_common INTERFACE)
 target_include_directories(odraz_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(odraz_common INTERFACE odraz::bsdf)
@@ -25,6 +33,8 @@ file(GLOB _render CONFIGURE_DEPENDS render/*.cpp)
 add_library(odraz_integrator STATIC ${_render})
 target_link_libraries(odraz_integrator PUBLIC odraz_geometry odraz_image odraz_scene TBB::tbb Threads::Threads
                       PRIVATE odraz_warnings)
+# odraz:version in the EXR attributes (render/exr_attributes.cpp).
+target_compile_definitions(odraz_integrator PRIVATE ODRAZ_VERSION="${PROJECT_VERSION}")
 
 add_library(odraz_render INTERFACE)
 target_link_libraries(odraz_render INTERFACE odraz_integrator odraz_geometry odraz_image odraz_scene odraz_common)
@@ -35,3 +45,30 @@ find_package(Ceres REQUIRED)
 file(GLOB _fit CONFIGURE_DEPENDS fit/*.cpp)
 add_library(odraz_fit STATIC ${_fit})
 target_link_libraries(odraz_fit PUBLIC odraz_common PRIVATE odraz_scene Ceres::ceres odraz_warnings)
+
+# odraz::render: the renderer as a shared library (libodraz_render.so) with
+# the small public header include/odraz/render.h. Embree, OpenImageIO,
+# tinygltf and TBB stay private link dependencies.
+add_library(odraz_render_shared SHARED api/render_api.cpp)
+add_library(odraz::render ALIAS odraz_render_shared)
+set_target_properties(odraz_render_shared PROPERTIES
+  OUTPUT_NAME odraz_render
+  EXPORT_NAME render
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(odraz_render_shared PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(odraz_render_shared PUBLIC cxx_std_17)
+target_link_libraries(odraz_render_shared PRIVATE odraz_render odraz_warnings)
+# Every symbol resolved at link time; none of the static libraries' exported.
+target_link_options(odraz_render_shared PRIVATE -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+
+# Installed with its own export set, so that the package's render component
+# is optional (cmake/odrazConfig.cmake.in); its header is installed with the
+# others (the top-level include/odraz rule).
+install(TARGETS odraz_render_shared EXPORT odrazRenderTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT odrazRenderTargets NAMESPACE odraz:: FILE odrazRenderTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/odraz)

@@ -24,6 +24,9 @@ if(ODRAZ_BUILD_RENDERER)
   odraz_add_test_dir(render render odraz_render)
   odraz_add_test_dir(cli cli odraz_render)
   odraz_add_test_dir(fit fit odraz_fit odraz_render)
+  # The shared library through its public header (odraz_image only to read
+  # written EXRs back).
+  odraz_add_test_dir(api api odraz::render odraz_image)
   foreach(_cli_test cli_test_cli cli_test_study cli_test_kernel_cli cli_test_fit_cli)
     if(TARGET ${_cli_test})
       add_dependencies(${_cli_test} odraz)
@@ -34,13 +37,26 @@ if(ODRAZ_BUILD_RENDERER)
   endif()
 endif()
 
-# The installed package: install into a scratch prefix, then configure and
-# build a tiny downstream project that does find_package(odraz).
-add_test(NAME install.downstream_consumer
+# The installed package: install into a scratch prefix, then configure,
+# build and run the examples/ projects against it (tests/install/run_examples.cmake).
+# Without the renderer only the odraz::bsdf example applies.
+set(_examples bsdf)
+if(ODRAZ_BUILD_RENDERER)
+  set(_examples bsdf,render)
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _config)
+add_test(NAME install.examples
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-work
     -DGENERATOR=${CMAKE_GENERATOR}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-set_tests_properties(install.downstream_consumer PROPERTIES LABELS "install" TIMEOUT 300)
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -DCXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DEXAMPLES=${_examples}
+    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DCXX_FLAGS_CONFIG=${CMAKE_CXX_FLAGS_${_config}}"
+    "-DEXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_examples.cmake)
+set_tests_properties(install.examples PROPERTIES LABELS "install" TIMEOUT 600)

@@ -365,29 +365,7 @@ int cmd_render(int argc, char** argv) {
   if (tty && !quiet) std::fputc('\n', stderr);
 
   // ---- write -----------------------------------------------------------------------
-  image::Attributes attrs;
-  attrs["odraz:version"] = std::string(ODRAZ_VERSION);
-  attrs["odraz:scene"] = scene_path;
-  attrs["odraz:camera"] = result.camera_name;
-  attrs["odraz:spp"] = result.samples;
-  attrs["odraz:sppRequested"] = rs.spp;
-  attrs["odraz:partial"] = result.partial ? 1 : 0;
-  attrs["odraz:renderTimeSeconds"] = float(result.render_seconds);
-  attrs["odraz:integrator"] = std::string(render::to_string(rs.integrator));
-  attrs["odraz:sampler"] = std::string(render::to_string(rs.sampler));
-  attrs["odraz:filter"] = std::string(render::to_string(rs.filter));
-  attrs["odraz:kernel"] = std::string(render::to_string(result.kernel));
-  attrs["odraz:maxDepth"] = rs.max_depth;
-  attrs["odraz:maxDepthUsed"] = result.max_depth;
-  attrs["odraz:rrDepth"] = rs.rr_depth;
-  attrs["odraz:seed"] = int(rs.seed);
-  attrs["odraz:relativeRmseEstimate"] = float(result.relative_rmse);
-  attrs["odraz:transport"] = std::string(rs.spectral || result.features.dispersion ? "spectral" : "rgb");
-  attrs["odraz:relativeRmseUpper"] = float(result.upper_relative_rmse);
-  attrs["odraz:stoppedBy"] = std::string(render::to_string(result.stopped));
-  attrs["odraz:adaptive"] = rs.adaptive ? 1 : 0;
-  if (rs.time_budget > 0.0) attrs["odraz:timeBudgetSeconds"] = float(rs.time_budget);
-  if (rs.target_error > 0.0) attrs["odraz:targetError"] = float(rs.target_error);
+  const image::Attributes attrs = render::exr_attributes(scene_path, rs, result);
   image::write_exr(out_path, result.image, attrs, args.flag("half") ? image::PixelType::Half : image::PixelType::Float);
   if (!preview.empty()) image::write_png_preview(preview, result.image, float(args.get_double("exposure", 0.0)));
   // A complete render needs its checkpoint no more; a partial one keeps it.

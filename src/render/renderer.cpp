@@ -169,7 +169,7 @@ uint64_t adaptive_targets(const Film& film, uint64_t budget, std::vector<uint32_
 }  // namespace
 
 RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometry, const RenderSettings& settings,
-                    const ProgressCallback& progress, std::atomic<bool>* stop) {
+                    const ProgressCallback& progress, const std::atomic<bool>* stop) {
   validate(settings, scene);
   RenderResult result;
   const auto t_setup = Clock::now();

@@ -164,6 +164,23 @@ struct RenderResult {
 // index) or bad scene content found while building lights and materials
 // (unknown ODRAZ lobe, unreadable environment map).
 RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometry, const RenderSettings& settings,
-                    const ProgressCallback& progress = {}, std::atomic<bool>* stop = nullptr);
+                    const ProgressCallback& progress = {}, const std::atomic<bool>* stop = nullptr);
+
+// The odraz:* metadata of a rendered EXR (exr_attributes.cpp), the one list
+// written by `odraz render` and by the library (odraz/render.h write_exr):
+// for a render of `scene_path` (the file as named, or an in-memory scene's
+// name) with `settings` that gave `result`:
+//   odraz:version, odraz:scene, odraz:camera, odraz:spp (taken),
+//   odraz:sppRequested, odraz:partial (0/1), odraz:renderTimeSeconds,
+//   odraz:integrator, odraz:sampler, odraz:filter, odraz:kernel,
+//   odraz:maxDepth, odraz:maxDepthUsed, odraz:rrDepth, odraz:seed,
+//   odraz:relativeRmseEstimate, odraz:relativeRmseUpper, odraz:transport
+//   (rgb | spectral), odraz:stoppedBy, odraz:adaptive (0/1), and
+//   odraz:timeBudgetSeconds / odraz:targetError when those budgets were set.
+image::Attributes exr_attributes(const std::string& scene_path, const RenderSettings& settings,
+                                 const RenderResult& result);
+
+// The project version (odraz:version), e.g. "0.1.0".
+const char* version();
 
 }  // namespace odraz::render

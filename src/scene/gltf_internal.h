@@ -22,7 +22,7 @@ namespace odraz::scene::detail {
 // one scene::Mesh with several Instances).
 struct LoadContext {
   std::string path;        // the file, as the user named it (for messages)
-  std::string base_dir;    // its folder, absolute
+  std::string base_dir;    // its folder, absolute (empty: loaded from memory with no base folder)
   const tinygltf::Model* model = nullptr;
   Scene* scene = nullptr;
   std::map<int, int> mesh_map, material_map, image_map;
@@ -83,6 +83,12 @@ struct ValueReader {
   std::string string(const tinygltf::Value& obj, const char* key, const std::string& fallback,
                      const std::string& what) const;
 };
+
+// Why a URI naming a file is refused in a scene loaded from memory with no
+// base folder (load_gltf_from_memory).
+inline constexpr const char* kNoBaseFolder =
+    "the scene was loaded from memory without a base folder, so it cannot name files (use data: URIs, a .glb's "
+    "own buffer, or give a base folder)";
 
 // Checks a resource URI string (after percent-decoding) against the rules of
 // LoadOptions: returns an empty string when it is acceptable, else the reason.

@@ -164,6 +164,7 @@ bool is_supported(const std::string& ext) {
 // ============================================================================
 struct FsState {
   std::string base_prefix;               // absolute folder of the glTF file, with a trailing '/'
+  bool no_files = false;                 // loaded from memory with no base folder: no URI may name a file
   std::vector<fs::path> allowed;         // canonical; empty: no containment check
   std::string violation;                 // the first refused URI, with the reason
   std::string bad_data_uri;              // the first data: URI tinygltf could not decode itself
@@ -210,6 +211,10 @@ bool resource_allowed(FsState* st, const std::string& abs) {
   }
   if (const std::string why = detail::uri_violation(uri); !why.empty()) {
     if (st->violation.empty()) st->violation = "URI \"" + uri + "\": " + why;
+    return false;
+  }
+  if (st->no_files) {
+    if (st->violation.empty()) st->violation = "URI \"" + uri + "\": " + detail::kNoBaseFolder;
     return false;
   }
   if (!st->allowed.empty()) {
@@ -359,6 +364,18 @@ std::string percent_decode(const std::string& s) {
   return out;
 }
 
+// `noun`: "the file", or "the scene data" for a scene in memory.
+void check_main_size(const std::string& path, const std::string& noun, uint64_t n, size_t max_bytes) {
+  if (n == 0) throw InputError(path + ": " + noun + " is empty");
+  // tinygltf takes the size as an unsigned int (and GLB is limited to 4 GiB).
+  if (n >= uint64_t(std::numeric_limits<unsigned int>::max()))
+    throw InputError(path + ": " + noun + " is larger than 4 GiB, which glTF/GLB cannot be");
+  // Guard: the same limit as for the files its URIs name, before allocating.
+  if (n > uint64_t(max_bytes))
+    throw InputError(path + ": " + noun + " holds " + std::to_string(n) + " bytes, more than the limit of " +
+                     std::to_string(max_bytes) + " bytes");
+}
+
 std::vector<unsigned char> read_main_file(const std::string& path, size_t max_bytes) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
@@ -368,14 +385,8 @@ std::vector<unsigned char> read_main_file(const std::string& path, size_t max_by
   f.seekg(0, std::ios::end);
   const std::streamoff n = f.tellg();
   f.seekg(0, std::ios::beg);
-  if (n <= 0) throw InputError(path + ": the file is empty");
-  // tinygltf takes the size as an unsigned int (and GLB is limited to 4 GiB).
-  if (uint64_t(n) >= uint64_t(std::numeric_limits<unsigned int>::max()))
-    throw InputError(path + ": the file is larger than 4 GiB, which glTF/GLB cannot be");
-  // Guard: the same limit as for the files its URIs name, before allocating.
-  if (uint64_t(n) > uint64_t(max_bytes))
-    throw InputError(path + ": the file holds " + std::to_string(n) + " bytes, more than the limit of " +
-                     std::to_string(max_bytes) + " bytes");
+  if (n < 0) throw InputError(path + ": cannot read the file");
+  check_main_size(path, "the file", uint64_t(n), max_bytes);
   std::vector<unsigned char> data(static_cast<size_t>(n));
   if (!f.read(reinterpret_cast<char*>(data.data()), n)) throw InputError(path + ": read error");
   return data;
@@ -856,6 +867,7 @@ void convert_environment(LoadContext& ctx, const tinygltf::Value& v, const std::
     const std::string decoded = percent_decode(uri);
     if (const std::string why = detail::uri_violation(decoded); !why.empty())
       ctx.fail(elem, "map \"" + uri + "\": " + why);
+    if (ctx.base_dir.empty()) ctx.fail(elem, "map \"" + uri + "\": " + detail::kNoBaseFolder);
     const fs::path p = fs::path(ctx.base_dir) / decoded;
     std::error_code ec;
     if (!fs::is_regular_file(p, ec)) ctx.fail(elem, "map \"" + uri + "\": no such file (" + p.string() + ")");
@@ -878,6 +890,7 @@ std::string detail::resolve_data_file(LoadContext& ctx, const std::string& elem,
   if (uri.empty()) ctx.fail(elem, what + " is empty");
   if (const std::string why = detail::uri_violation(decoded); !why.empty())
     ctx.fail(elem, what + " \"" + uri + "\": " + why);
+  if (ctx.base_dir.empty()) ctx.fail(elem, what + " \"" + uri + "\": " + detail::kNoBaseFolder);
   const fs::path p = fs::path(ctx.base_dir) / decoded;
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) ctx.fail(elem, what + " \"" + uri + "\": no such file (" + p.string() + ")");
@@ -892,17 +905,25 @@ std::string detail::resolve_data_file(LoadContext& ctx, const std::string& elem,
 
 namespace {
 
-Scene load_impl(const std::string& path, const LoadOptions& opt) {
-  const std::vector<unsigned char> bytes = read_main_file(path, opt.limits.resource_bytes);
+// The main file's bytes, whence they came and how to resolve its URIs.
+struct Source {
+  std::string path;              // the file as the user named it, or the in-memory scene's name (messages)
+  const unsigned char* data = nullptr;
+  size_t size = 0;
+  std::string base;              // absolute folder that relative URIs resolve against; empty: none (no files)
+  bool glb_extension = false;    // the file name ends in .glb
+};
 
+Scene load_impl(const Source& src, const LoadOptions& opt) {
+  const std::string& path = src.path;
   FsState fst;
-  const fs::path abs_file = fs::absolute(path).lexically_normal();
-  std::string base = abs_file.parent_path().string();
-  fst.base_prefix = (!base.empty() && base.back() == '/') ? base : base + "/";
+  const std::string& base = src.base;
+  fst.no_files = base.empty();
+  fst.base_prefix = base.empty() ? std::string() : (base.back() == '/') ? base : base + "/";
   std::vector<fs::path> allowed;
-  if (!opt.allowed_dirs.empty()) {
+  if (!opt.allowed_dirs.empty() && !base.empty()) {
     std::error_code ec;
-    const fs::path own = fs::canonical(abs_file.parent_path(), ec);
+    const fs::path own = fs::canonical(base, ec);
     if (!ec) allowed.push_back(own);
     for (const std::string& d : opt.allowed_dirs) {
       const fs::path c = fs::canonical(d, ec);
@@ -925,20 +946,20 @@ Scene load_impl(const std::string& path, const LoadOptions& opt) {
   // The original JSON of extensions, for ODRAZ_materials_bsdf (json_lite).
   loader.SetStoreOriginalJSONForExtrasAndExtensions(true);
 
-  const bool magic_glb = bytes.size() >= 4 && bytes[0] == 'g' && bytes[1] == 'l' && bytes[2] == 'T' && bytes[3] == 'F';
-  std::string ext = abs_file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  const bool glb = magic_glb || ext == ".glb";
+  const unsigned char* bytes = src.data;
+  const size_t nbytes = src.size;
+  const bool magic_glb = nbytes >= 4 && bytes[0] == 'g' && bytes[1] == 'l' && bytes[2] == 'T' && bytes[3] == 'F';
+  const bool glb = magic_glb || src.glb_extension;
 
   {
     // The JSON text: the whole file, or a .glb's first chunk.
-    const unsigned char* json = bytes.data();
-    size_t json_size = bytes.size();
-    if (glb && bytes.size() >= 20) {
+    const unsigned char* json = bytes;
+    size_t json_size = nbytes;
+    if (glb && nbytes >= 20) {
       uint32_t len = 0;
-      std::memcpy(&len, bytes.data() + 12, 4);
-      json = bytes.data() + 20;
-      json_size = std::min<size_t>(len, bytes.size() - 20);
+      std::memcpy(&len, bytes + 12, 4);
+      json = bytes + 20;
+      json_size = std::min<size_t>(len, nbytes - 20);
     }
     if (json_depth(json, json_size) > kMaxJsonDepth)
       throw InputError(path + ": the JSON is nested deeper than " + std::to_string(kMaxJsonDepth) +
@@ -949,11 +970,11 @@ Scene load_impl(const std::string& path, const LoadOptions& opt) {
   std::string err, warn;
   bool ok = false;
   if (glb) {
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()), base,
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes, static_cast<unsigned int>(nbytes), base,
                                      tinygltf::REQUIRE_VERSION);
   } else {
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
-                                    static_cast<unsigned int>(bytes.size()), base, tinygltf::REQUIRE_VERSION);
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes),
+                                    static_cast<unsigned int>(nbytes), base, tinygltf::REQUIRE_VERSION);
   }
 
   Scene scene;
@@ -1058,11 +1079,11 @@ Scene load_impl(const std::string& path, const LoadOptions& opt) {
   return scene;
 }
 
-}  // namespace
-
-Scene load_gltf(const std::string& path, const LoadOptions& opt) {
+// Load errors other than InputError and RuntimeError, named after `path`.
+template <class F>
+Scene guarded(const std::string& path, F&& load) {
   try {
-    return load_impl(path, opt);
+    return load();
   } catch (const InputError&) {
     throw;
   } catch (const RuntimeError&) {
@@ -1073,6 +1094,38 @@ Scene load_gltf(const std::string& path, const LoadOptions& opt) {
     // e.g. a JSON type error thrown from inside tinygltf.
     throw InputError(path + ": not a valid glTF file: " + std::string(e.what()));
   }
+}
+
+}  // namespace
+
+Scene load_gltf(const std::string& path, const LoadOptions& opt) {
+  return guarded(path, [&] {
+    const std::vector<unsigned char> bytes = read_main_file(path, opt.limits.resource_bytes);
+    const fs::path abs_file = fs::absolute(path).lexically_normal();
+    std::string ext = abs_file.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    Source src{path, bytes.data(), bytes.size(), abs_file.parent_path().string(), ext == ".glb"};
+    return load_impl(src, opt);
+  });
+}
+
+Scene load_gltf_from_memory(const void* data, size_t size, const std::string& base_dir, const LoadOptions& opt,
+                            const std::string& name) {
+  return guarded(name, [&] {
+    if (!data) size = 0;
+    check_main_size(name, "the scene data", size, opt.limits.resource_bytes);
+    std::string base;
+    if (!base_dir.empty()) {
+      std::error_code ec;
+      if (!fs::is_directory(base_dir, ec))
+        throw InputError(name + ": the base folder \"" + base_dir + "\" does not exist or is not a folder");
+      base = fs::absolute(base_dir).lexically_normal().string();
+      // "a/b/" normalises to "a/b/": no trailing separator, as for a file's parent_path().
+      while (base.size() > 1 && base.back() == '/') base.pop_back();
+    }
+    Source src{name, static_cast<const unsigned char*>(data), size, base, false};
+    return load_impl(src, opt);
+  });
 }
 
 }  // namespace odraz::scene

@@ -43,6 +43,16 @@ struct LoadOptions {
 // are not the file's fault (out of memory).
 Scene load_gltf(const std::string& path, const LoadOptions& opt = {});
 
+// Loads a scene held in memory: glTF JSON text or GLB bytes (told apart by
+// the GLB magic "glTF"), `size` bytes at `data` (not kept). Relative URIs
+// resolve against `base_dir` under the same rules as for a file lying in that
+// folder (LoadOptions::allowed_dirs included); with `base_dir` empty the scene
+// may name no file at all (data: URIs and a .glb's own buffer only). `name`
+// stands for the file in messages and in Scene::source_path. Throws like
+// load_gltf; also InputError when `base_dir` is given but is not a folder.
+Scene load_gltf_from_memory(const void* data, size_t size, const std::string& base_dir, const LoadOptions& opt = {},
+                            const std::string& name = "<memory>");
+
 // Extensions a file may list in extensionsRequired (all KHR; the project's
 // own ODRAZ_* extensions are optional by design and refused when required).
 const std::vector<std::string>& supported_required_extensions();

@@ -106,6 +106,7 @@ int convert_image(LoadContext& ctx, int index, const std::string& referrer) {
   } else if (img.uri.rfind("data:", 0) == 0) {
     ctx.fail(elem, "a data: URI odraz cannot decode (base64 PNG, JPEG, BMP or GIF only)");
   } else if (!img.uri.empty()) {
+    if (ctx.base_dir.empty()) ctx.fail(elem, "URI \"" + img.uri + "\": " + kNoBaseFolder);
     ctx.fail(elem, "the file is missing or unreadable (looked for it beside the glTF file, in " + ctx.base_dir + ")");
   }
   if (!bytes || size == 0) ctx.fail(elem, "holds no data");

@@ -1,0 +1,221 @@
+// api/render_api.cpp: odraz/render.h, the renderer as a shared library: the
+// public types mapped onto scene::load_gltf*, geometry::Geometry,
+// render::render and image::write_exr. Only the functions declared in
+// odraz/render.h are exported (ODRAZ_RENDER_API; everything else is built
+// with hidden visibility).
+#include "odraz/render.h"
+
+#include <exception>
+#include <new>
+#include <utility>
+
+#include "common/error.h"
+#include "geometry/geometry.h"
+#include "image/image_io.h"
+#include "render/renderer.h"
+#include "scene/gltf_loader.h"
+#include "scene/scene.h"
+
+namespace odraz::renderer {
+
+Error::~Error() = default;
+InputError::~InputError() = default;
+RuntimeError::~RuntimeError() = default;
+
+const char* version() { return render::version(); }
+
+struct Scene::Impl {
+  scene::Scene scene;
+  // Built from `scene`, which it references: declared after it, destroyed first.
+  std::unique_ptr<geometry::Geometry> geometry;
+};
+
+namespace {
+
+// An exception thrown by the caller's progress callback, carried through the
+// renderer unchanged.
+struct CallbackException {
+  std::exception_ptr error;
+};
+
+// Runs `f`, turning the renderer's exceptions into the public ones.
+template <class F>
+auto translate(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const CallbackException& c) {
+    std::rethrow_exception(c.error);
+  } catch (const odraz::InputError& e) {
+    throw InputError(e.what());
+  } catch (const odraz::RuntimeError& e) {
+    throw RuntimeError(e.what());
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw RuntimeError("out of memory");
+  } catch (const std::exception& e) {
+    throw RuntimeError(e.what());
+  }
+}
+
+scene::LoadOptions load_options(const LoadOptions& o) {
+  scene::LoadOptions lo;
+  lo.scene_index = o.scene_index;
+  lo.allowed_dirs = o.allowed_dirs;
+  return lo;
+}
+
+render::IntegratorKind to_internal(Integrator i) {
+  switch (i) {
+    case Integrator::Path: return render::IntegratorKind::Path;
+    case Integrator::Direct: return render::IntegratorKind::Direct;
+    case Integrator::Albedo: return render::IntegratorKind::Albedo;
+    case Integrator::Normal: return render::IntegratorKind::Normal;
+    case Integrator::Depth: return render::IntegratorKind::Depth;
+  }
+  throw InputError("settings: integrator " + std::to_string(int(i)) + " is not one of the Integrator values");
+}
+
+render::SamplerKind to_internal(Sampler s) {
+  switch (s) {
+    case Sampler::Sobol: return render::SamplerKind::Sobol;
+    case Sampler::Independent: return render::SamplerKind::Independent;
+  }
+  throw InputError("settings: sampler " + std::to_string(int(s)) + " is not one of the Sampler values");
+}
+
+render::PixelFilter to_internal(Filter f) {
+  switch (f) {
+    case Filter::Box: return render::PixelFilter::Box;
+    case Filter::Gaussian: return render::PixelFilter::Gaussian;
+  }
+  throw InputError("settings: filter " + std::to_string(int(f)) + " is not one of the Filter values");
+}
+
+render::RenderSettings internal_settings(const Settings& s) {
+  render::RenderSettings rs;
+  rs.width = s.width;
+  rs.height = s.height;
+  rs.spp = s.spp;
+  rs.max_depth = s.max_depth;
+  rs.rr_depth = s.rr_depth;
+  rs.seed = s.seed;
+  rs.threads = s.threads;
+  rs.integrator = to_internal(s.integrator);
+  rs.sampler = to_internal(s.sampler);
+  rs.filter = to_internal(s.filter);
+  rs.camera = s.camera;
+  rs.spectral = s.spectral;
+  rs.adaptive = s.adaptive;
+  rs.time_budget = s.time_budget;
+  rs.target_error = s.target_error;
+  return rs;
+}
+
+}  // namespace
+
+// ---- Scene ------------------------------------------------------------------
+Scene::Scene(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+Scene::~Scene() = default;
+
+Scene Scene::from_file(const std::string& path, const LoadOptions& options) {
+  return translate([&] {
+    auto impl = std::make_unique<Impl>();
+    impl->scene = scene::load_gltf(path, load_options(options));
+    impl->geometry = std::make_unique<geometry::Geometry>(impl->scene);
+    return Scene(std::move(impl));
+  });
+}
+
+Scene Scene::from_memory(std::string_view data, const std::string& base_dir, const LoadOptions& options,
+                         const std::string& name) {
+  return translate([&] {
+    auto impl = std::make_unique<Impl>();
+    impl->scene = scene::load_gltf_from_memory(data.data(), data.size(), base_dir, load_options(options), name);
+    impl->geometry = std::make_unique<geometry::Geometry>(impl->scene);
+    return Scene(std::move(impl));
+  });
+}
+
+const std::string& Scene::name() const { return impl_->scene.source_path; }
+const std::vector<std::string>& Scene::warnings() const { return impl_->scene.warnings; }
+
+std::vector<std::string> Scene::camera_names() const {
+  std::vector<std::string> names;
+  for (const scene::Camera& c : impl_->scene.cameras) names.push_back(c.name);
+  return names;
+}
+
+size_t Scene::triangle_count() const { return impl_->geometry->triangle_count(); }
+
+double Scene::aspect_ratio(int camera) const {
+  const auto& cams = impl_->scene.cameras;
+  if (camera < -1 || (camera >= 0 && size_t(camera) >= cams.size()))
+    throw InputError(name() + ": camera " + std::to_string(camera) + " does not exist (the file has " +
+                     std::to_string(cams.size()) + ")");
+  if (cams.empty()) return 1.0;
+  const scene::Camera& c = cams[size_t(camera < 0 ? 0 : camera)];
+  if (c.type == scene::Camera::Type::Orthographic && c.ymag > 0.0f) return double(c.xmag) / double(c.ymag);
+  if (c.aspect && *c.aspect > 0.0f) return double(*c.aspect);
+  return 1.0;
+}
+
+// ---- render -----------------------------------------------------------------
+Image render(const Scene& scene, const Settings& settings, const ProgressCallback& progress,
+             const std::atomic<bool>* cancel) {
+  return translate([&] {
+    const Scene::Impl& s = scene.impl();
+    const render::RenderSettings rs = internal_settings(settings);
+    render::ProgressCallback on_pass;
+    if (progress) {
+      on_pass = [&progress](const render::RenderProgress& p) {
+        Progress q;
+        q.samples_done = p.samples_done;
+        q.samples_total = p.samples_total;
+        q.seconds = p.seconds;
+        q.relative_rmse = p.relative_rmse;
+        try {
+          progress(q);
+        } catch (...) {
+          throw CallbackException{std::current_exception()};
+        }
+      };
+    }
+    render::RenderResult r = render::render(s.scene, *s.geometry, rs, on_pass, cancel);
+    Image img;
+    img.width = r.image.width;
+    img.height = r.image.height;
+    img.rgb = std::move(r.image.pixels);  // R, G, B only: no AOVs are requested
+    img.samples = r.samples;
+    img.partial = r.partial;
+    img.stopped_by = render::to_string(r.stopped);
+    img.relative_rmse = r.relative_rmse;
+    img.relative_rmse_upper = r.upper_relative_rmse;
+    img.render_seconds = r.render_seconds;
+    img.setup_seconds = r.setup_seconds;
+    img.rays = r.rays;
+    for (auto& [key, value] : render::exr_attributes(s.scene.source_path, rs, r)) img.attributes.emplace(key, value);
+    return img;
+  });
+}
+
+void write_exr(const std::string& path, const Image& image, bool half) {
+  translate([&] {
+    if (image.width <= 0 || image.height <= 0 ||
+        image.rgb.size() != size_t(image.width) * size_t(image.height) * 3)
+      throw InputError(path + ": cannot write the image: it holds " + std::to_string(image.rgb.size()) +
+                       " floats, not width x height x 3 = " + std::to_string(image.width) + " x " +
+                       std::to_string(image.height) + " x 3");
+    image::FloatImage fi;
+    fi.width = image.width;
+    fi.height = image.height;
+    fi.channel_names = {"R", "G", "B"};
+    fi.pixels = image.rgb;
+    image::Attributes attrs(image.attributes.begin(), image.attributes.end());
+    image::write_exr(path, fi, attrs, half ? image::PixelType::Half : image::PixelType::Float);
+  });
+}
+
+}  // namespace odraz::renderer

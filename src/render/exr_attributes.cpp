@@ -1,0 +1,35 @@
+// render/exr_attributes.cpp: the odraz:* EXR metadata (renderer.h exr_attributes).
+#include "render/renderer.h"
+
+namespace odraz::render {
+
+const char* version() { return ODRAZ_VERSION; }
+
+image::Attributes exr_attributes(const std::string& scene_path, const RenderSettings& rs, const RenderResult& result) {
+  image::Attributes attrs;
+  attrs["odraz:version"] = std::string(ODRAZ_VERSION);
+  attrs["odraz:scene"] = scene_path;
+  attrs["odraz:camera"] = result.camera_name;
+  attrs["odraz:spp"] = result.samples;
+  attrs["odraz:sppRequested"] = rs.spp;
+  attrs["odraz:partial"] = result.partial ? 1 : 0;
+  attrs["odraz:renderTimeSeconds"] = float(result.render_seconds);
+  attrs["odraz:integrator"] = std::string(to_string(rs.integrator));
+  attrs["odraz:sampler"] = std::string(to_string(rs.sampler));
+  attrs["odraz:filter"] = std::string(to_string(rs.filter));
+  attrs["odraz:kernel"] = std::string(to_string(result.kernel));
+  attrs["odraz:maxDepth"] = rs.max_depth;
+  attrs["odraz:maxDepthUsed"] = result.max_depth;
+  attrs["odraz:rrDepth"] = rs.rr_depth;
+  attrs["odraz:seed"] = int(rs.seed);
+  attrs["odraz:relativeRmseEstimate"] = float(result.relative_rmse);
+  attrs["odraz:transport"] = std::string(rs.spectral || result.features.dispersion ? "spectral" : "rgb");
+  attrs["odraz:relativeRmseUpper"] = float(result.upper_relative_rmse);
+  attrs["odraz:stoppedBy"] = std::string(to_string(result.stopped));
+  attrs["odraz:adaptive"] = rs.adaptive ? 1 : 0;
+  if (rs.time_budget > 0.0) attrs["odraz:timeBudgetSeconds"] = float(rs.time_budget);
+  if (rs.target_error > 0.0) attrs["odraz:targetError"] = float(rs.target_error);
+  return attrs;
+}
+
+}  // namespace odraz::render
