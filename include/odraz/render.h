@@ -61,7 +61,7 @@ class ODRAZ_RENDER_API RuntimeError : public Error {
 // The project version, e.g. "0.1.0" (the odraz:version attribute).
 ODRAZ_RENDER_API const char* version();
 
-// ---- scenes -----------------------------------------------------------------
+// ---- loading ----------------------------------------------------------------
 struct LoadOptions {
   // Which glTF scene of the file; -1: its default scene (or 0 when it names none).
   int scene_index = -1;
@@ -70,41 +70,6 @@ struct LoadOptions {
   // a URI names must also resolve (links followed) inside the scene's folder
   // or one of these (docs/scene-format.md, docs/robustness.md).
   std::vector<std::string> allowed_dirs;
-};
-
-// A loaded scene with its ray-tracing acceleration structure (built once, at
-// load). Move-only; it owns all its data (a scene from memory does not keep
-// the caller's bytes). Rendering only reads it.
-class ODRAZ_RENDER_API Scene {
- public:
-  // A .gltf (external or embedded buffers) or .glb file.
-  static Scene from_file(const std::string& path, const LoadOptions& options = {});
-  // glTF JSON text or GLB bytes (told apart by the GLB magic "glTF").
-  // Relative URIs resolve against `base_dir`, as for a file in that folder;
-  // with `base_dir` empty the scene may name no file (data: URIs and a GLB's
-  // own buffer only). `name` stands for the file in messages and in the
-  // odraz:scene attribute.
-  static Scene from_memory(std::string_view data, const std::string& base_dir = {}, const LoadOptions& options = {},
-                           const std::string& name = "<memory>");
-
-  Scene(Scene&&) noexcept;
-  Scene& operator=(Scene&&) noexcept;
-  ~Scene();
-
-  const std::string& name() const;                // the path as given, or the in-memory name
-  const std::vector<std::string>& warnings() const;  // what the loader ignored (unsupported extensions...)
-  std::vector<std::string> camera_names() const;  // in file order ("" for an unnamed camera)
-  size_t triangle_count() const;                  // counted per instance
-  // width / height of camera `index` (-1: the first), 1 when the file has no
-  // camera or it declares no aspect ratio: for choosing the image size.
-  double aspect_ratio(int camera = -1) const;
-
-  struct Impl;  // internal (the renderer's scene and geometry)
-  const Impl& impl() const { return *impl_; }
-
- private:
-  explicit Scene(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
 };
 
 // ---- settings ---------------------------------------------------------------
@@ -131,7 +96,7 @@ struct Settings {
   double target_error = 0.0; // stop when the relative RMSE's upper bound is <= this; 0: none
 };
 
-// ---- rendering --------------------------------------------------------------
+// ---- results ----------------------------------------------------------------
 // Reported between passes (each pass adds samples to every pixel; passes are
 // kept short, under about a second, so cancellation is served promptly).
 struct Progress {
@@ -162,6 +127,8 @@ struct Image {
   std::map<std::string, Attribute> attributes;
 };
 
+// ---- scenes and rendering -----------------------------------------------------
+class Scene;
 // Renders `scene` with `settings`. `progress` (optional) is called after
 // each pass on this thread; `cancel` (optional) may be set to true from any
 // thread (or a signal handler): the render then stops at the end of the
@@ -173,6 +140,42 @@ struct Image {
 ODRAZ_RENDER_API Image render(const Scene& scene, const Settings& settings, const ProgressCallback& progress = {},
                               const std::atomic<bool>* cancel = nullptr);
 
+// A loaded scene with its ray-tracing acceleration structure (built once, at
+// load). Move-only; it owns all its data (a scene from memory does not keep
+// the caller's bytes). Rendering only reads it.
+class ODRAZ_RENDER_API Scene {
+ public:
+  // A .gltf (external or embedded buffers) or .glb file.
+  static Scene from_file(const std::string& path, const LoadOptions& options = {});
+  // glTF JSON text or GLB bytes (told apart by the GLB magic "glTF").
+  // Relative URIs resolve against `base_dir`, as for a file in that folder;
+  // with `base_dir` empty the scene may name no file (data: URIs and a GLB's
+  // own buffer only). `name` stands for the file in messages and in the
+  // odraz:scene attribute.
+  static Scene from_memory(std::string_view data, const std::string& base_dir = {}, const LoadOptions& options = {},
+                           const std::string& name = "<memory>");
+
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+  ~Scene();
+
+  const std::string& name() const;                // the path as given, or the in-memory name
+  const std::vector<std::string>& warnings() const;  // what the loader ignored (unsupported extensions...)
+  std::vector<std::string> camera_names() const;  // in file order ("" for an unnamed camera)
+  size_t triangle_count() const;                  // counted per instance
+  // width / height of camera `index` (-1: the first), 1 when the file has no
+  // camera or it declares no aspect ratio: for choosing the image size.
+  double aspect_ratio(int camera = -1) const;
+
+  struct Impl;  // internal: the renderer's scene and its geometry
+
+ private:
+  explicit Scene(std::unique_ptr<Impl> impl);
+  friend Image render(const Scene&, const Settings&, const ProgressCallback&, const std::atomic<bool>*);
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---- writing ----------------------------------------------------------------
 // Writes `image` as an OpenEXR file (channels R, G, B; float or half
 // pixels) with its attributes, atomically (a temporary file, then rename:
 // a failure leaves any previous file untouched). Throws RuntimeError naming

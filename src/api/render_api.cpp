@@ -166,7 +166,7 @@ double Scene::aspect_ratio(int camera) const {
 Image render(const Scene& scene, const Settings& settings, const ProgressCallback& progress,
              const std::atomic<bool>* cancel) {
   return translate([&] {
-    const Scene::Impl& s = scene.impl();
+    const Scene::Impl& s = *scene.impl_;
     const render::RenderSettings rs = internal_settings(settings);
     render::ProgressCallback on_pass;
     if (progress) {

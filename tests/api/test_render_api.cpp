@@ -210,7 +210,13 @@ TEST(RenderApi, BadInputGivesAClearInputError) {
   expect_input_error([] { rd::Scene::from_memory("{ this is not json", {}, {}, "broken.gltf"); },
                      "broken.gltf: not a valid glTF file");
   expect_input_error([] { rd::Scene::from_memory(""); }, "<memory>: the scene data is empty");
-  expect_input_error([] { rd::Scene::from_memory(R"({"asset":{"version":"1.0"}})"); }, "<memory>");
+  // Valid JSON, broken glTF: the message names the element.
+  expect_input_error(
+      [] {
+        rd::Scene::from_memory(
+            R"({"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})");
+      },
+      "<memory>: POSITION of mesh 0 primitive 0: accessor index 5 does not exist");
   expect_input_error([] { rd::Scene::from_file("/nonexistent/odraz-scene.gltf"); },
                      "/nonexistent/odraz-scene.gltf: no such file");
   expect_input_error([] { rd::Scene::from_memory(quad_scene().json(), "/nonexistent/odraz-dir"); },
@@ -221,7 +227,7 @@ TEST(RenderApi, BadInputGivesAClearInputError) {
   const rd::Scene scene = rd::Scene::from_memory(quad_scene().json());
   rd::Settings s = small_settings();
   s.width = 0;
-  expect_input_error([&] { rd::render(scene, s); }, "width");
+  expect_input_error([&] { rd::render(scene, s); }, "image size 0x16");
   s = small_settings();
   s.camera = 5;
   expect_input_error([&] { rd::render(scene, s); }, "camera");
