@@ -31,14 +31,18 @@ int main() {
   const odraz::Spectrum f = lobe.eval(wo, wi);
   std::printf("f(wo, wi) = (%.4f, %.4f, %.4f) sr^-1, pdf = %.4f sr^-1\n", f.r, f.g, f.b, lobe.pdf(wo, wi));
 
-  // 2. Sample: uc picks a component (one here), u warps to a direction.
+  // 2. Sample: uc picks a component (one here), u warps to a direction. A
+  // microfacet sample may reflect below the horizon: then it is invalid
+  // (pdf 0), and a path tracer ends the path.
   odraz::Pcg32 rng(1);
-  const odraz::BsdfSample s = lobe.sample(wo, rng.next_float(), rng.next_vec2());
-  if (s.valid())
-    std::printf("sampled wi = (%.3f, %.3f, %.3f), pdf %.4f, weight (%.4f, %.4f, %.4f)\n", s.wi.x, s.wi.y, s.wi.z,
-                s.pdf, s.weight.r, s.weight.g, s.weight.b);
-  else
-    std::printf("sampled no direction (below the horizon)\n");
+  for (int i = 0; i < 4; ++i) {
+    const odraz::BsdfSample s = lobe.sample(wo, rng.next_float(), rng.next_vec2());
+    if (s.valid())
+      std::printf("sample %d: wi = (%.3f, %.3f, %.3f), pdf %.4f, weight (%.4f, %.4f, %.4f)\n", i, s.wi.x, s.wi.y,
+                  s.wi.z, s.pdf, s.weight.r, s.weight.g, s.weight.b);
+    else
+      std::printf("sample %d: none (below the horizon)\n", i);
+  }
 
   // 3. Check the lobe.
   bool ok = true;

@@ -8,6 +8,7 @@
 # preset the installed libodraz_render.so is built with ASan/UBSan, whose
 # runtime must then be linked into the executable too (as it is into the
 # project's own tests), not loaded late as a dependency of the library.
+cmake_policy(VERSION 3.25)
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
 function(run_step)

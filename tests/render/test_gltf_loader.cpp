@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -1131,6 +1132,60 @@ TEST(ValidatorFiles, BrokenFilesNeverCrash) {
   }
   std::cout << "[ validator files ] " << loaded << " loaded, " << refused << " refused with InputError\n";
   EXPECT_GT(loaded + refused, 100);
+}
+
+}  // namespace
+
+// =============================================================================
+// load_gltf_from_memory: the same scene as from the file, URIs resolved
+// against the base folder; with no base folder every file URI is refused.
+// =============================================================================
+namespace {
+
+std::string input_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+TEST_F(LoaderTest, FromMemoryResolvesUrisAgainstTheBaseFolder) {
+  MaterialDoc m(dir, R"({"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}})");
+  const std::string text = m.d.json();
+  gltf_test::write_file(dir.path / "t.gltf", text);
+  const Scene file = load_gltf(dir.file("t.gltf"));
+  const Scene mem = load_gltf_from_memory(text.data(), text.size(), dir.path.string(), {}, "mem.gltf");
+  EXPECT_EQ(mem.source_path, "mem.gltf");
+  ASSERT_EQ(mem.images.size(), file.images.size());
+  ASSERT_EQ(mem.images.size(), 1u);
+  EXPECT_EQ(mem.images[0].texels, file.images[0].texels);
+  EXPECT_EQ(mem.content_hash(), file.content_hash());
+
+  const std::string no_base = input_error_of([&] { load_gltf_from_memory(text.data(), text.size(), ""); });
+  EXPECT_NE(no_base.find("<memory>: "), std::string::npos) << no_base;
+  EXPECT_NE(no_base.find("rgb.png"), std::string::npos) << no_base;
+  EXPECT_NE(no_base.find("without a base folder"), std::string::npos) << no_base;
+}
+
+TEST_F(LoaderTest, FromMemoryEnvironmentMapNeedsABaseFolder) {
+  fs::create_directories(dir.path / "env");
+  gltf_test::write_file(dir.path / "env" / "sky.exr", "not really an EXR: only its existence is checked here");
+  Doc d = quad_doc();
+  d.root_extensions = R"("ODRAZ_environment":{"map":"env/sky.exr"})";
+  const std::string text = d.json();
+  const Scene sc = load_gltf_from_memory(text.data(), text.size(), dir.path.string() + "/");
+  EXPECT_EQ(sc.environment.type, Environment::Type::Map);
+  EXPECT_EQ(fs::path(sc.environment.map_path), (dir.path / "env" / "sky.exr").lexically_normal());
+  const std::string e = input_error_of([&] { load_gltf_from_memory(text.data(), text.size(), ""); });
+  EXPECT_NE(e.find("map \"env/sky.exr\": the scene was loaded from memory without a base folder"),
+            std::string::npos) << e;
+  // GLB bytes in memory need no base folder: the buffer is in the BIN chunk.
+  const std::string glb = quad_doc().glb();
+  EXPECT_EQ(load_gltf_from_memory(glb.data(), glb.size(), "").meshes.size(), 1u);
+  EXPECT_NE(input_error_of([&] { load_gltf_from_memory(nullptr, 0, ""); }).find("<memory>: the scene data is empty"),
+            std::string::npos);
 }
 
 }  // namespace
