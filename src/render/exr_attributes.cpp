@@ -1,6 +1,8 @@
 // render/exr_attributes.cpp: the odraz:* EXR metadata (renderer.h exr_attributes).
 #include "render/renderer.h"
 
+#include <limits>
+
 namespace odraz::render {
 
 const char* version() { return ODRAZ_VERSION; }
@@ -21,7 +23,10 @@ image::Attributes exr_attributes(const std::string& scene_path, const RenderSett
   attrs["odraz:maxDepth"] = rs.max_depth;
   attrs["odraz:maxDepthUsed"] = result.max_depth;
   attrs["odraz:rrDepth"] = rs.rr_depth;
-  attrs["odraz:seed"] = int(rs.seed);
+  // An EXR int attribute is 32-bit: a seed beyond it (the library's Settings
+  // take 64 bits; `odraz render --seed` stops at 2^31 - 1) is written as text.
+  if (rs.seed <= uint64_t(std::numeric_limits<int>::max())) attrs["odraz:seed"] = int(rs.seed);
+  else attrs["odraz:seed"] = std::to_string(rs.seed);
   attrs["odraz:relativeRmseEstimate"] = float(result.relative_rmse);
   attrs["odraz:transport"] = std::string(rs.spectral || result.features.dispersion ? "spectral" : "rgb");
   attrs["odraz:relativeRmseUpper"] = float(result.upper_relative_rmse);

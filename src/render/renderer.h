@@ -173,7 +173,8 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
 //   odraz:version, odraz:scene, odraz:camera, odraz:spp (taken),
 //   odraz:sppRequested, odraz:partial (0/1), odraz:renderTimeSeconds,
 //   odraz:integrator, odraz:sampler, odraz:filter, odraz:kernel,
-//   odraz:maxDepth, odraz:maxDepthUsed, odraz:rrDepth, odraz:seed,
+//   odraz:maxDepth, odraz:maxDepthUsed, odraz:rrDepth, odraz:seed (int; text
+//   for a seed beyond 2^31 - 1),
 //   odraz:relativeRmseEstimate, odraz:relativeRmseUpper, odraz:transport
 //   (rgb | spectral), odraz:stoppedBy, odraz:adaptive (0/1), and
 //   odraz:timeBudgetSeconds / odraz:targetError when those budgets were set.

@@ -266,6 +266,12 @@ TEST(RenderApi, WrittenExrHasThePixelsAndTheAttributes) {
   EXPECT_FLOAT_EQ(std::get<float>(attrs.at("odraz:relativeRmseEstimate")), float(img.relative_rmse));
   EXPECT_FLOAT_EQ(std::get<float>(attrs.at("odraz:targetError")), 0.5f);
 
+  // A 64-bit seed is kept whole (as text: EXR ints are 32-bit).
+  s.seed = 0x123456789abcdefULL;
+  s.target_error = 0.0;
+  const rd::Image big = rd::render(scene, s);
+  EXPECT_EQ(std::get<std::string>(big.attributes.at("odraz:seed")), std::to_string(0x123456789abcdefULL));
+
   // Half pixels: within half precision (relative 2^-11) of the floats.
   rd::write_exr(dir.file("half.exr"), img, true);
   const odraz::image::FloatImage h = odraz::image::read_image(dir.file("half.exr"));
