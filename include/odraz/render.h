@@ -155,6 +155,7 @@ class ODRAZ_RENDER_API Scene {
   static Scene from_memory(std::string_view data, const std::string& base_dir = {}, const LoadOptions& options = {},
                            const std::string& name = "<memory>");
 
+  // A moved-from Scene holds nothing: using it throws InputError.
   Scene(Scene&&) noexcept;
   Scene& operator=(Scene&&) noexcept;
   ~Scene();
@@ -171,6 +172,7 @@ class ODRAZ_RENDER_API Scene {
 
  private:
   explicit Scene(std::unique_ptr<Impl> impl);
+  const Impl& impl() const;  // throws InputError when moved from
   friend Image render(const Scene&, const Settings&, const ProgressCallback&, const std::atomic<bool>*);
   std::unique_ptr<Impl> impl_;
 };

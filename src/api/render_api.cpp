@@ -120,6 +120,11 @@ Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 Scene::~Scene() = default;
 
+const Scene::Impl& Scene::impl() const {
+  if (!impl_) throw InputError("the scene was moved from: it holds nothing to render or describe");
+  return *impl_;
+}
+
 Scene Scene::from_file(const std::string& path, const LoadOptions& options) {
   return translate([&] {
     auto impl = std::make_unique<Impl>();
@@ -139,19 +144,19 @@ Scene Scene::from_memory(std::string_view data, const std::string& base_dir, con
   });
 }
 
-const std::string& Scene::name() const { return impl_->scene.source_path; }
-const std::vector<std::string>& Scene::warnings() const { return impl_->scene.warnings; }
+const std::string& Scene::name() const { return impl().scene.source_path; }
+const std::vector<std::string>& Scene::warnings() const { return impl().scene.warnings; }
 
 std::vector<std::string> Scene::camera_names() const {
   std::vector<std::string> names;
-  for (const scene::Camera& c : impl_->scene.cameras) names.push_back(c.name);
+  for (const scene::Camera& c : impl().scene.cameras) names.push_back(c.name);
   return names;
 }
 
-size_t Scene::triangle_count() const { return impl_->geometry->triangle_count(); }
+size_t Scene::triangle_count() const { return impl().geometry->triangle_count(); }
 
 double Scene::aspect_ratio(int camera) const {
-  const auto& cams = impl_->scene.cameras;
+  const auto& cams = impl().scene.cameras;
   if (camera < -1 || (camera >= 0 && size_t(camera) >= cams.size()))
     throw InputError(name() + ": camera " + std::to_string(camera) + " does not exist (the file has " +
                      std::to_string(cams.size()) + ")");
@@ -166,7 +171,7 @@ double Scene::aspect_ratio(int camera) const {
 Image render(const Scene& scene, const Settings& settings, const ProgressCallback& progress,
              const std::atomic<bool>* cancel) {
   return translate([&] {
-    const Scene::Impl& s = *scene.impl_;
+    const Scene::Impl& s = scene.impl();
     const render::RenderSettings rs = internal_settings(settings);
     render::ProgressCallback on_pass;
     if (progress) {

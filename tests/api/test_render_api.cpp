@@ -232,6 +232,12 @@ TEST(RenderApi, BadInputGivesAClearInputError) {
   s.camera = 5;
   expect_input_error([&] { rd::render(scene, s); }, "camera");
   expect_input_error([&] { scene.aspect_ratio(3); }, "camera 3 does not exist");
+  // A moved-from scene is refused, not dereferenced.
+  rd::Scene moved = rd::Scene::from_memory(quad_scene().json());
+  const rd::Scene taker = std::move(moved);
+  expect_input_error([&] { rd::render(moved, small_settings()); }, "moved from");  // NOLINT(bugprone-use-after-move)
+  expect_input_error([&] { (void)moved.name(); }, "moved from");
+  EXPECT_EQ(taker.triangle_count(), 2u);
   // Every error is an odraz::renderer::Error, a std::runtime_error.
   EXPECT_THROW(rd::Scene::from_memory("[]"), rd::Error);
   EXPECT_THROW(rd::Scene::from_memory("[]"), std::runtime_error);
