@@ -168,7 +168,11 @@ TEST_F(ImageIo, ExrFloatRoundTripKeepsChannelsValuesAndAttributes) {
                             {"odraz:version", std::string("0.1.0")},
                             {"odraz:scene", std::string("scenes/box.gltf")},
                             {"odraz:integrator", std::string("path")},
-                            {"odraz:partial", 0}};
+                            {"odraz:partial", 0},
+                            // OpenEXR's standard attributes, stored as their own types (m44f, chromaticities).
+                            {"chromaticities", kRec709},
+                            {"worldToCamera", Matrix44{{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, -1, 0, 0.5f, 2, -3, 1}}},
+                            {"worldToNDC", Matrix44{{0.9f, 0, 0, 0, 0, -1.2f, 0, 0, 0.5f, 0.5f, 0, 1, 0, 0, 1, 0}}}};
   const std::string p = path("out.exr");
   write_exr(p, img, attrs, PixelType::Float);
   Attributes back;
