@@ -2,6 +2,7 @@
 // Prints a lobe's directional albedo over theta_o; --check runs the
 // reciprocity, energy and chi-square checks of odraz/check.h on exactly these
 // parameters; --plot draws the goniometric diagram (SVG, or PNG via matplotlib).
+#include <concepts>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,7 +11,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "args.h"
+#include "cli.h"
 #include "goniometric.h"
 #include "common/error.h"
 #include "odraz/check.h"
@@ -21,19 +22,78 @@
 namespace odraz::cli {
 namespace {
 
-const char* kHelp =
-    "usage: odraz bsdf LOBE [--PARAM VALUE ...] [--check] [--plot FILE.svg|FILE.png]\n"
-    "                  [--samples N] [--seed S]\n"
-    "\n"
-    "Prints the directional albedo a(theta_o) of a lobe (closed form where one exists,\n"
-    "else a Monte Carlo estimate with its standard error).\n"
-    "  --check        reciprocity, energy conservation, chi-square of sample() vs pdf()\n"
-    "                 and sample-weight consistency on these parameters; exit 1 if any fails\n"
-    "  --plot FILE    goniometric diagram: f cos(theta_o) in the plane of incidence for\n"
-    "                 incident angles 0, 30, 60 and 80 degrees (.svg native, .png via matplotlib)\n"
-    "  --samples N    Monte Carlo samples per albedo point (default 262144)\n"
-    "Parameters are the lobe's, as in scene files (--alpha-x 0.1 == \"alpha_x\": 0.1);\n"
-    "colours take r,g,b. Lobes and their parameters:\n";
+const char* kDescription =
+    "Prints the parameters used (defaults included) and the directional albedo a(theta_o) of a\n"
+    "lobe (closed form where one exists, else a Monte Carlo estimate with its standard error).\n"
+    "Parameters are the lobe's, as in scene files (--alpha-x 0.1 == \"alpha_x\": 0.1); colours\n"
+    "take r,g,b; a parameter given without a value (followed by another option or the end)\n"
+    "is the text true. A parameter the lobe does not read is refused, naming it.\n";
+
+// The parameters of the lobe as built, defaults included, under the names a
+// scene file gives them (odraz/lobe_factory.h): found by the members each lobe
+// type has, so a lobe's new member prints once it is added here by name.
+std::string number_text(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+std::string spectrum_text(const Spectrum& s) {
+  if (s.r == s.g && s.g == s.b) return number_text(s.r);
+  return number_text(s.r) + "," + number_text(s.g) + "," + number_text(s.b);
+}
+std::string fresnel_text(const Fresnel& f) {
+  switch (f.kind) {
+    case FresnelKind::None: return "fresnel=none";
+    case FresnelKind::Dielectric: return "fresnel=dielectric eta=" + number_text(f.eta);
+    case FresnelKind::Conductor: return "fresnel=conductor n=" + spectrum_text(f.n) + " k=" + spectrum_text(f.k);
+    case FresnelKind::Schlick: return "fresnel=schlick f0=" + spectrum_text(f.f0);
+  }
+  return "fresnel=?";
+}
+std::string distribution_text(const MicrofacetDistribution& d) {
+  return "distribution=" + std::string(to_string(d.type)) + " alpha_x=" + number_text(d.alpha_x) +
+         " alpha_y=" + number_text(d.alpha_y);
+}
+template <class L>
+std::string parameters_text(const L& l) {
+  std::vector<std::string> p;
+  auto add = [&](const char* name, const std::string& v) { p.push_back(std::string(name) + "=" + v); };
+  if constexpr (std::is_same_v<L, CoatedDiffuse>) {
+    add("rho", spectrum_text(l.rho()));
+    add("eta", number_text(l.eta()));
+    add("model", to_string(l.model()));
+  } else {
+    if constexpr (requires { { l.rho } -> std::same_as<const Spectrum&>; }) add("rho", spectrum_text(l.rho));
+    if constexpr (requires { { l.rho_d } -> std::same_as<const Spectrum&>; }) add("rho_d", spectrum_text(l.rho_d));
+    if constexpr (requires { { l.rho_s } -> std::same_as<const Spectrum&>; }) add("rho_s", spectrum_text(l.rho_s));
+    if constexpr (requires { { l.kd } -> std::same_as<const Spectrum&>; }) add("kd", spectrum_text(l.kd));
+    if constexpr (requires { { l.ks } -> std::same_as<const Spectrum&>; }) add("ks", spectrum_text(l.ks));
+    if constexpr (requires { { l.n } -> std::same_as<const float&>; }) add("n", number_text(l.n));
+    if constexpr (requires { { l.alpha_x } -> std::same_as<const float&>; }) add("alpha_x", number_text(l.alpha_x));
+    if constexpr (requires { { l.alpha_y } -> std::same_as<const float&>; }) add("alpha_y", number_text(l.alpha_y));
+    if constexpr (requires { { l.normalization } -> std::same_as<const WardNormalization&>; }) add("normalization", to_string(l.normalization));
+    if constexpr (requires { { l.distribution } -> std::same_as<const MicrofacetDistribution&>; }) p.push_back(distribution_text(l.distribution));
+    if constexpr (requires { { l.eta } -> std::same_as<const float&>; }) add("eta", number_text(l.eta));
+    if constexpr (requires { { l.masking } -> std::same_as<const MaskingKind&>; }) add("masking", to_string(l.masking));
+    if constexpr (requires { { l.sampling } -> std::same_as<const MicrofacetSampling&>; }) add("sampling", to_string(l.sampling));
+    if constexpr (requires { { l.multiscatter } -> std::same_as<const bool&>; }) add("multiscatter", l.multiscatter ? "true" : "false");
+    if constexpr (requires { { l.fresnel } -> std::same_as<const Fresnel&>; }) p.push_back(fresnel_text(l.fresnel));
+    if constexpr (requires { { l.reflectance } -> std::same_as<const Spectrum&>; }) add("reflectance", spectrum_text(l.reflectance));
+    if constexpr (requires { { l.tint } -> std::same_as<const Spectrum&>; }) add("tint", spectrum_text(l.tint));
+    if constexpr (requires { { l.tint_r } -> std::same_as<const Spectrum&>; }) add("tint_r", spectrum_text(l.tint_r));
+    if constexpr (requires { { l.tint_t } -> std::same_as<const Spectrum&>; }) add("tint_t", spectrum_text(l.tint_t));
+    if constexpr (requires { { l.scale } -> std::same_as<const Spectrum&>; }) add("scale", spectrum_text(l.scale));
+    if constexpr (requires { l.lobes; l.count; })
+      for (int i = 0; i < l.count; ++i) {
+        const auto& b = l.lobes[size_t(i)];
+        p.push_back("lobe_" + std::to_string(i + 1) + "=" + number_text(b.cx) + "," + number_text(b.cy) + "," +
+                    number_text(b.cz) + "," + number_text(b.n) + "," + spectrum_text(b.rho));
+      }
+  }
+  std::string out;
+  for (const std::string& x : p) out += (out.empty() ? "" : " ") + x;
+  return out;
+}
 
 struct CheckLine {
   std::string name, figures;
@@ -114,29 +174,37 @@ std::vector<CheckLine> run_checks(const L& lobe, float eta, int samples, uint64_
 }  // namespace
 
 int cmd_bsdf(int argc, char** argv) {
-  Args args(argc, argv, 2, {"check", "help"});
-  if (args.flag("help")) {
-    std::fputs(kHelp, stdout);
-    std::fputs(lobe_help().c_str(), stdout);
-    std::fputs("  measured          file (a MERL .binary, or an odraz .csv of theta_i,theta_o,delta_phi,r,g,b),\n"
-               "                    scale (r,g,b; 1): a measured table, trilinear, reciprocal by construction\n",
-               stdout);
-    return 0;
-  }
-  if (args.positional().size() != 1) throw UsageError{"expects exactly one LOBE name"};
-  const std::string name = args.positional()[0];
-  const int samples = args.get_int("samples", 1 << 18, 1000, 1 << 28);
-  const uint64_t seed = uint64_t(args.get_int("seed", 1, 0, 1 << 30));
-  const std::string plot = args.get_string("plot", "");
+  int samples = 1 << 18, seed_value = 1;
+  bool check = false;
+  std::string plot;
+  Command c("odraz bsdf LOBE [--PARAM VALUE ...] [--check] [--plot FILE.svg|FILE.png] [options]", kDescription,
+            "Lobes and their parameters (PARAM VALUE; defaults in brackets):\n" + lobe_help() +
+                "  measured          file (a MERL .binary, or an odraz .csv of theta_i,theta_o,delta_phi,r,g,b),\n"
+                "                    scale (r,g,b; 1): a measured table, trilinear, reciprocal by construction\n");
+  c.flag("-c,--check", &check,
+         "reciprocity, energy conservation, chi-square of sample() vs\npdf() and sample-weight consistency on "
+         "these parameters;\nexit 1 if any fails");
+  c.text("-p,--plot", &plot, "FILE",
+         "goniometric diagram: f cos(theta_o) in the plane of incidence\nfor incident angles 0, 30, 60 and 80 "
+         "degrees (.svg native,\n.png via matplotlib)",
+         "none");
+  c.integer("-n,--samples", &samples, 1000, 1 << 28, "Monte Carlo samples per albedo point", "262144");
+  c.integer("--seed", &seed_value, 0, 1 << 30, "random seed of the estimates and checks", "1");
+  c.lobe_params();
+  if (!c.parse(argc, argv, "expects exactly one LOBE name")) return 0;
+  if (c.words().size() != 1) throw UsageError{"expects exactly one LOBE name"};
+  const std::string name = c.words()[0];
+  const uint64_t seed = uint64_t(seed_value);
 
   ParamReader::Map params;
-  for (const auto& [k, v] : args.ordered()) {
-    if (k == "check" || k == "help" || k == "samples" || k == "seed" || k == "plot") continue;
-    params[normalize_param_name(k)] = parse_param_value(v);
-  }
+  for (const auto& [k, v] : c.params()) params[normalize_param_name(k)] = parse_param_value(v);
+  std::string measured_file;  // the measured lobe's table (its lobe holds the data, not the name)
   // The report for one lobe (eta: its relative IOR, for the reciprocity check).
   auto report = [&](const auto& l, float eta) -> int {
     std::printf("lobe %s: %s\n", name.c_str(), describe_flags(l.flags()).c_str());
+    std::string used = parameters_text(l);
+    if constexpr (std::is_same_v<std::decay_t<decltype(l)>, Measured>) used = "file=" + measured_file + " " + used;
+    std::printf("parameters: %s\n", used.c_str());
     using L = std::decay_t<decltype(l)>;
     const bool analytic = HasAnalyticAlbedo<L>;
     std::printf("directional albedo a(theta_o) = integral f(wo,wi) |cos theta_i| dwi, %s\n",
@@ -154,7 +222,7 @@ int cmd_bsdf(int argc, char** argv) {
       }
     }
     int rc = 0;
-    if (args.flag("check")) {
+    if (check) {
       std::printf("\nchecks on these parameters:\n");
       int passed = 0, run = 0;
       const auto lines = run_checks(l, eta, std::min(samples, 1 << 17), seed);
@@ -186,6 +254,7 @@ int cmd_bsdf(int argc, char** argv) {
     } catch (const ParamError& e) {
       throw UsageError{e.what()};
     }
+    measured_file = mp.file;
     MeasuredBrdf table;
     try {
       table = io::read_measured(mp.file);

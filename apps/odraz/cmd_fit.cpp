@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "args.h"
+#include "cli.h"
 #include "commands.h"
 #include "common/error.h"
 #include "fit/fit.h"
@@ -30,29 +30,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* kHelp =
-    "usage: odraz fit DATA --model MODEL [--lobes N] [--starts K] [--iterations N]\n"
-    "                 [--stride H,D,P] [--snippet FILE.json]\n"
-    "       odraz fit --study OUT_DIR [--assets DIR] [--renders NAME,NAME,...] [--limit N]\n"
-    "\n"
+const char* kDescription =
     "Fits an analytic BRDF model to measured isotropic data by non-linear least squares\n"
     "(Ceres), minimising the cosine-weighted error of Ngan, Durand & Matusik (2005) over\n"
     "theta_i, theta_o <= 80 degrees, from several starting points, with bounds that keep\n"
     "the model energy conserving. Prints the parameters, the error E and an\n"
     "ODRAZ_materials_bsdf snippet for a scene file (docs/fitting.md).\n"
-    "  DATA            FILE.binary (MERL), FILE.csv (odraz CSV, odraz/io/merl.h), or\n"
-    "                  nbrdf:WEIGHTS.json#MATERIAL (a neural BRDF of the shared assets)\n"
-    "  --model         ward | phong | lafortune | cook-torrance | torrance-sparrow | all\n"
-    "  --lobes N       lafortune lobes, 1..3 (default 1)\n"
-    "  --starts K      starting points (default 4); --iterations N per start (default 100)\n"
-    "  --stride H,D,P  use every H-th theta_h, D-th theta_d, P-th phi_d sample of the\n"
-    "                  90 x 90 x 180 grid (default 2,3,6: ~15000 samples)\n"
-    "  --snippet FILE  also write the material snippet (JSON) to FILE\n"
-    "  --study OUT     fit every model to every material of ASSETS/brdf/*_nbrdf_weights.json\n"
-    "                  (default assets: ../shared/assets next to the source tree); writes\n"
-    "                  OUT/fit_study.csv and sphere renders OUT/renders/*.exr|png of\n"
-    "                  --renders materials (reference = the network tabulated as a measured\n"
-    "                  lobe, and each fit). Data derived from MERL: research use only.\n";
+    "--study OUT fits every model to every material of ASSETS/brdf/*_nbrdf_weights.json and\n"
+    "writes OUT/fit_study.csv and sphere renders OUT/renders/*.png of the --renders materials\n"
+    "(reference = the network tabulated as a measured lobe, and each fit). Data derived from\n"
+    "MERL: research use only.\n";
+
+const char* kModels = "ward|phong|lafortune|cook-torrance|torrance-sparrow|all";
+
+// The options of both forms.
+struct FitArgs {
+  std::string data, model, stride, snippet, study, assets, renders = "gold-metallic-paint,blue-acrylic,red-fabric,chrome-steel";
+  int lobes = 1, starts = 4, iterations = 100, limit = 1000000;
+};
 
 struct Data {
   std::string label;
@@ -145,13 +140,13 @@ image::FloatImage render_sphere(const scene::Material& m, const std::string& sou
   return render::render(s, geo, st).image;
 }
 
-int run_study(const Args& a) {
-  const std::string out = a.get_string("study", "");
-  const std::string assets = a.get_string("assets", ODRAZ_SOURCE_DIR "/../shared/assets");
-  const int limit = a.get_int("limit", 1000000, 1, 1000000);
+int run_study(const FitArgs& a) {
+  const std::string out = a.study;
+  const std::string assets = a.assets.empty() ? std::string(ODRAZ_SOURCE_DIR "/../shared/assets") : a.assets;
+  const int limit = a.limit;
   std::vector<std::string> render_names;
   {
-    const std::string r = a.get_string("renders", "gold-metallic-paint,blue-acrylic,red-fabric,chrome-steel");
+    const std::string r = a.renders;
     size_t start = 0;
     while (start <= r.size()) {
       const size_t comma = r.find(',', start);
@@ -227,19 +222,33 @@ int run_study(const Args& a) {
 }  // namespace
 
 int cmd_fit(int argc, char** argv) {
-  const Args a(argc, argv, 2, {"help"});
-  if (a.flag("help")) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  a.expect_only({"model", "lobes", "starts", "iterations", "stride", "snippet", "study", "assets", "renders",
-                 "limit"});
-  if (a.value("study")) {
-    if (!a.positional().empty()) throw UsageError{"--study takes no DATA argument"};
+  FitArgs a;
+  Command c("odraz fit DATA --model MODEL [options]\n       odraz fit --study OUT_DIR [--assets DIR] [--renders NAME,...] [--limit N]",
+            kDescription, "");
+  c.positional("DATA", &a.data,
+               "FILE.binary (MERL), FILE.csv (odraz CSV, odraz/io/merl.h), or\nnbrdf:WEIGHTS.json#MATERIAL (a neural BRDF of "
+               "the shared assets)",
+               false);
+  c.text("-m,--model", &a.model, kModels, "the model to fit (all: each in turn); required with DATA", "none");
+  c.integer("--lobes", &a.lobes, 1, 3, "lafortune lobes", "1");
+  c.integer("--starts", &a.starts, 1, 64, "starting points", "4");
+  c.integer("--iterations", &a.iterations, 1, 10000, "iterations per start", "100");
+  c.text("--stride", &a.stride, "H,D,P",
+         "use every H-th theta_h, D-th theta_d, P-th phi_d sample of the\n90 x 90 x 180 grid (H, D <= 90, P <= 180; "
+         "2,3,6: ~15000 samples)",
+         "2,3,6");
+  c.text("--snippet", &a.snippet, "FILE.json", "also write the material snippet (JSON) to FILE", "none");
+  CLI::Option* study_opt = c.text("--study", &a.study, "OUT_DIR", "fit every model to every shared-asset material", "none");
+  c.text("--assets", &a.assets, "DIR", "the shared assets (--study)", "../shared/assets next to the source tree");
+  c.text("--renders", &a.renders, "NAME,...", "materials rendered as spheres (--study)", a.renders);
+  c.integer("--limit", &a.limit, 1, 1000000, "at most this many materials (--study)", "all");
+  if (!c.parse(argc, argv, "expects one DATA argument")) return 0;
+  if (c.given(study_opt)) {
+    if (!a.data.empty()) throw UsageError{"--study takes no DATA argument"};
     return run_study(a);
   }
-  if (a.positional().size() != 1) throw UsageError{"expects one DATA argument"};
-  const std::string model_arg = a.get_string("model", "");
+  if (a.data.empty()) throw UsageError{"expects one DATA argument"};
+  const std::string model_arg = a.model;
   if (model_arg.empty()) throw UsageError{"--model is required (ward, phong, lafortune, cook-torrance, torrance-sparrow, all)"};
   std::vector<fit::Model> models;
   if (model_arg == "all") {
@@ -249,16 +258,16 @@ int cmd_fit(int argc, char** argv) {
   } else {
     throw UsageError{"unknown --model '" + model_arg + "' (ward, phong, lafortune, cook-torrance, torrance-sparrow, all)"};
   }
-  const fit::SampleGrid grid = a.value("stride") ? parse_stride(*a.value("stride")) : fit::SampleGrid{};
-  const Data data = load_data(a.positional()[0], grid);
+  const fit::SampleGrid grid = !a.stride.empty() ? parse_stride(a.stride) : fit::SampleGrid{};
+  const Data data = load_data(a.data, grid);
   std::printf("data: %s, %zu samples (theta_i, theta_o <= 80 deg)\n", data.label.c_str(), data.samples.size());
   std::string snippets;
   for (fit::Model m : models) {
     fit::FitOptions opt;
     opt.model = m;
-    opt.lobes = a.get_int("lobes", 1, 1, 3);
-    opt.starts = a.get_int("starts", 4, 1, 64);
-    opt.max_iterations = a.get_int("iterations", 100, 1, 10000);
+    opt.lobes = a.lobes;
+    opt.starts = a.starts;
+    opt.max_iterations = a.iterations;
     const fit::FitResult r = fit::fit(data.samples, opt);
     std::printf("\nmodel: %s%s\n", fit::model_name(m),
                 m == fit::Model::Lafortune ? (" (" + std::to_string(r.lobes) + " lobes)").c_str() : "");
@@ -269,7 +278,7 @@ int cmd_fit(int argc, char** argv) {
     std::printf("material snippet (glTF materials[]):\n%s", snip.c_str());
     snippets += snip;
   }
-  if (auto path = a.value("snippet")) write_text_atomically(*path, snippets);
+  if (!a.snippet.empty()) write_text_atomically(a.snippet, snippets);
   return 0;
 }
 

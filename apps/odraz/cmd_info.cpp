@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "args.h"
+#include "cli.h"
 #include "common/error.h"
 #include "commands.h"
 #include "render/integrator.h"
@@ -15,22 +15,19 @@
 namespace odraz::cli {
 
 int cmd_info(int argc, char** argv) {
-  Args args(argc, argv, 2, {"help"});
-  if (args.flag("help")) {
-    std::puts(
-        "usage: odraz info SCENE [--scene N]\n"
-        "\n"
-        "Lists the meshes, triangles (unique and instanced), instances, lights, materials and the\n"
-        "lobes they map to, cameras and the bounds of a glTF 2.0 file (.gltf or .glb), and the\n"
-        "effects the renderer simulates or skips for it (with reasons) and the kernel it picks\n"
-        "for the path integrator (seen from the first camera).");
-    return 0;
-  }
-  args.expect_only({"scene"});
-  if (args.positional().size() != 1) throw UsageError{"expects exactly one SCENE file"};
+  std::string path;
   scene::LoadOptions opt;
-  opt.scene_index = args.get_int("scene", -1, -1, 1 << 20);
-  const scene::Scene s = scene::load_gltf(args.positional()[0], opt);
+  Command c("odraz info SCENE [--scene N]",
+            "Lists the meshes, triangles (unique and instanced), instances, lights, materials and the\n"
+            "lobes they map to, cameras and the bounds of a glTF 2.0 file (.gltf or .glb), and the\n"
+            "effects the renderer simulates or skips for it (with reasons) and the kernel it picks\n"
+            "for the path integrator (seen from the first camera). Everything goes to stdout.\n",
+            "");
+  c.positional("SCENE", &path, "glTF 2.0 scene (.gltf or .glb)", false);
+  c.integer("--scene", &opt.scene_index, -1, 1 << 20, "which glTF scene of the file (-1: its default scene)", "-1");
+  if (!c.parse(argc, argv, "expects exactly one SCENE file")) return 0;
+  if (path.empty()) throw UsageError{"expects exactly one SCENE file"};
+  const scene::Scene s = scene::load_gltf(path, opt);
   std::fputs(scene::describe(s).c_str(), stdout);
   // The renderer's mapping of each material onto library lobes.
   std::puts("lobes (as the renderer maps each material):");

@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-#include "args.h"
+#include "cli.h"
 #include "commands.h"
 #include "common/error.h"
 #include "geometry/geometry.h"
@@ -26,56 +26,15 @@
 namespace odraz::cli {
 namespace {
 
-const char* kHelp =
-    "usage: odraz render [SCENE] [-o OUT.exr] [options]\n"
-    "\n"
+const char* kDescription =
     "Renders a glTF 2.0 scene (.gltf or .glb) to OpenEXR with a Monte Carlo path tracer.\n"
-    "SCENE defaults to scenes/cornell-box.gltf; OUT to the scene's stem + .exr in the\n"
-    "current folder.\n"
-    "\n"
-    "  --spp N              samples per pixel (default 64; with --time or --target-error\n"
-    "                       the upper bound, unlimited unless given)\n"
-    "  --time SECONDS       render until the time is spent (whole passes)\n"
-    "  --target-error E     render until the estimated relative RMSE is <= E (e.g. 0.01;\n"
-    "                       its upper confidence bound, whole passes)\n"
-    "  --adaptive           after 16 spp everywhere, spend samples where the per-pixel\n"
-    "                       error is high (--spp then bounds the average)\n"
-    "  --width W, --height H  image size (default: the camera's aspect ratio at 512 wide)\n"
-    "  --max-depth D        maximum number of bounces (default 64)\n"
-    "  --rr-depth D         Russian roulette from this bounce on (default 5)\n"
-    "  --threads T          worker threads (default: all cores)\n"
-    "  --seed S             random seed (the image depends only on seed and spp)\n"
-    "  --camera C           camera name or index (default: the first; none in the file: one\n"
-    "                       framing the scene)\n"
-    "  --scene N            which glTF scene of the file (default: its default scene)\n"
-    "  --integrator I       path | direct | albedo | normal | depth (default path)\n"
-    "  --sampler S          sobol (Owen-scrambled, default) | independent\n"
-    "  --filter F           box (default) | gaussian\n"
-    "  --kernel K           auto (default: the kernel specialised to the effects the scene\n"
-    "                       calls for, with the analysis' depth bound) | general (all effects)\n"
-    "  --env FILE           equirectangular environment map (EXR or HDR), replacing the scene's\n"
-    "  --env-scale S        multiplies the environment map (default 1)\n"
-    "  --env-rotate DEG     rotates the environment about the up axis (default 0)\n"
-    "  --sky R,G,B          a uniform sky of this radiance instead\n"
-    "  --aov LIST           extra EXR channels, comma-separated: albedo,normal,depth,variance\n"
-    "  --half               write half-float pixels (default float)\n"
-    "  --spectral           spectral transport (hero wavelengths) even without a dispersive\n"
-    "                       material (dispersive scenes always get it)\n"
-    "  --preview FILE.png   also write a tone-mapped sRGB preview\n"
-    "  --exposure STOPS     exposure of the preview (default 0)\n"
-    "  --allow-dir DIRS     let the scene's URIs reach files in these folders too\n"
-    "                       (a comma-separated list)\n"
-    "  --quiet              no progress and no summary\n"
-    "  --checkpoint SECS    every SECS seconds (and on Ctrl-C) save the accumulated samples\n"
-    "                       to OUT.exr.checkpoint (removed when the render completes)\n"
-    "  --resume             continue from OUT.exr.checkpoint: the same options give the\n"
-    "                       image an uninterrupted render would have given\n"
-    "\n"
-    "Ctrl-C stops at the end of the current pass and writes what has accumulated, marked\n"
-    "partial in the EXR attributes. Exit codes: 0 success, 1 runtime failure, 2 bad input.\n";
+    "Prints progress and one summary line on stderr (--verbose adds the kernel and the\n"
+    "effects simulated or skipped; --quiet prints errors only, not even warnings).\n";
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_sigint(int) { g_stop.store(true); }
+const char* kFooter =
+    "Ctrl-C (SIGINT), SIGTERM and SIGHUP stop at the end of the current pass and write what\n"
+    "has accumulated, marked partial in the EXR attributes (odraz:partial=1); exit 0.\n";
+
 
 std::string default_scene() {
   const std::string local = "scenes/cornell-box.gltf";
@@ -121,23 +80,79 @@ std::string format_duration(double s) {
 }  // namespace
 
 int cmd_render(int argc, char** argv) {
-  Args args(argc, argv, 2, {"help", "quiet", "half", "spectral", "adaptive", "resume"});
-  if (args.flag("help")) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  args.expect_only({"output", "spp", "width", "height", "max-depth", "rr-depth", "threads", "seed", "camera",
-                    "scene", "integrator", "sampler", "filter", "kernel", "env", "env-scale", "env-rotate", "sky", "aov",
-                    "preview", "exposure", "allow-dir", "time", "target-error", "checkpoint"});
-  if (args.positional().size() > 1) throw UsageError{"expects at most one SCENE file"};
-  const std::string scene_path = args.positional().empty() ? default_scene() : args.positional()[0];
-  const std::string out_path =
-      args.get_string("output", std::filesystem::path(scene_path).stem().string() + ".exr");
-  const std::string preview = args.get_string("preview", "");
-  const bool quiet = args.flag("quiet");
+  namespace r = render;
+  std::string scene_path, out_path, preview, camera, integrator, sampler, filter, kernel, env, sky, aov, allow_dir;
+  int spp = 64, width = 512, height = 512;
+  render::RenderSettings rs;
+  int scene_index = -1;
+  double time_budget = 0.0, target_error = 0.0, env_scale = 1.0, env_rotate = 0.0, exposure = 0.0, checkpoint_every = 0.0;
+  bool adaptive = false, half = false, spectral = false, quiet = false, verbose = false, resume = false;
+  auto positive = [](double x) { return x > 0.0; };
+
+  Command c("odraz render [SCENE] [-o OUT.exr] [options]", kDescription, kFooter);
+  c.positional("SCENE", &scene_path, "glTF 2.0 scene (.gltf or .glb) [default scenes/cornell-box.gltf]", false);
+  c.text("-o,--output", &out_path, "OUT.exr", "the OpenEXR file to write", "the scene's stem + .exr, here");
+  CLI::Option* spp_opt = c.setting("-s,--spp", &spp, r::kSppLimit,
+                                   "samples per pixel (with --time or --target-error: the upper bound)",
+                                   "64; with --time or --target-error, unlimited");
+  c.number("--time", &time_budget, "SECONDS", "> 0", positive, "render until the time is spent (whole passes), seconds", "none");
+  c.number("--target-error", &target_error, "E", "> 0", positive,
+           "render until the estimated relative RMSE (its upper\nconfidence bound) is <= E, e.g. 0.01 (whole passes)",
+           "none");
+  c.flag("--adaptive", &adaptive,
+         "after 16 spp everywhere, spend samples where the per-pixel\nerror is high (--spp then bounds the average)");
+  CLI::Option* w_opt = c.setting("--width", &width, r::kWidthLimit, "image width in pixels",
+                                 "512, or from --height and the camera's aspect ratio");
+  CLI::Option* h_opt = c.setting("--height", &height, r::kHeightLimit, "image height in pixels",
+                                 "from the width and the camera's aspect ratio");
+  c.setting("--max-depth", &rs.max_depth, r::kMaxDepthLimit, "maximum number of bounces (0: emitters seen directly)");
+  c.setting("--rr-depth", &rs.rr_depth, r::kRrDepthLimit, "Russian roulette from this bounce on");
+  c.setting("-t,--threads", &rs.threads, r::kThreadsLimit, "worker threads", "0: all cores");
+  int seed = int(r::kSeedLimit.initial);
+  c.setting("--seed", &seed, r::kSeedLimit, "random seed (the image depends only on seed and spp)");
+  c.text("-c,--camera", &camera, "NAME|INDEX",
+         "camera by name or index (none in the file: one framing\nthe scene)", "the first");
+  c.integer("--scene", &scene_index, -1, 1 << 20, "which glTF scene of the file (-1: its default scene)", "-1");
+  c.text("-i,--integrator", &integrator, "path|direct|albedo|normal|depth", "the estimator", "path");
+  c.text("--sampler", &sampler, "sobol|independent", "sample sequence (sobol: Owen-scrambled)", "sobol");
+  c.text("--filter", &filter, "box|gaussian", "pixel filter", "box");
+  c.text("--kernel", &kernel, "auto|general",
+         "auto: the kernel specialised to the effects the scene calls\nfor, with the analysis' depth bound; general: "
+         "all effects",
+         "auto");
+  CLI::Option* env_opt =
+      c.text("--env", &env, "FILE", "equirectangular environment map (EXR or HDR), replacing\nthe scene's", "none");
+  CLI::Option* env_scale_opt = c.number("--env-scale", &env_scale, "S", ">= 0", [](double x) { return x >= 0.0; },
+                                        "multiplies the environment map", "1");
+  CLI::Option* env_rotate_opt =
+      c.number("--env-rotate", &env_rotate, "DEG", "", [](double) { return true; },
+               "rotates the environment about the up axis, degrees", "0");
+  CLI::Option* sky_opt = c.text("--sky", &sky, "R,G,B", "a uniform sky of this radiance instead (finite, >= 0)", "none");
+  c.text("--aov", &aov, "LIST", "extra EXR channels, comma-separated: albedo,normal,depth,variance", "none");
+  c.flag("--half", &half, "write half-float pixels (default float)");
+  c.flag("--spectral", &spectral,
+         "spectral transport (hero wavelengths) even without a\ndispersive material (dispersive scenes always get it)");
+  c.text("-p,--preview", &preview, "FILE.png", "also write a tone-mapped sRGB preview", "none");
+  c.number("--exposure", &exposure, "STOPS", "", [](double) { return true; }, "exposure of the preview, stops", "0");
+  c.text("--allow-dir", &allow_dir, "DIRS",
+         "let the scene's URIs reach files in these folders too\n(a comma-separated list)", "none");
+  c.flag("-q,--quiet", &quiet, "errors only: no progress, summary or warnings");
+  c.flag("-v,--verbose", &verbose, "also print the kernel, the depth bound and the effects\nsimulated or skipped");
+  CLI::Option* ck_opt = c.number("--checkpoint", &checkpoint_every, "SECS", "> 0 and < 1e9",
+                                 [](double x) { return x > 0.0 && x < 1e9; },
+                                 "every SECS seconds (and on a stop signal) save the\naccumulated samples to "
+                                 "OUT.exr.checkpoint (removed when\nthe render completes)",
+                                 "none");
+  c.flag("--resume", &resume,
+         "continue from OUT.exr.checkpoint: the same options give\nthe image an uninterrupted render would have given");
+  if (!c.parse(argc, argv, "expects at most one SCENE file")) return 0;
+  if (quiet && verbose) throw UsageError{"give --quiet or --verbose, not both"};
+
+  if (scene_path.empty()) scene_path = default_scene();
+  if (out_path.empty()) out_path = std::filesystem::path(scene_path).stem().string() + ".exr";
   auto lower_ext = [](const std::string& p) {
     std::string e = std::filesystem::path(p).extension().string();
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    for (char& ch : e) ch = char(std::tolower(static_cast<unsigned char>(ch)));
     return e;
   };
   if (lower_ext(out_path) != ".exr")
@@ -145,45 +160,35 @@ int cmd_render(int argc, char** argv) {
   if (!preview.empty() && lower_ext(preview) != ".png")
     throw UsageError{"--preview must name a .png file, got '" + preview + "'"};
 
-  render::RenderSettings rs;
-  if (args.value("time")) {
-    rs.time_budget = args.get_double("time", 0.0);
-    if (!(rs.time_budget > 0.0) || !std::isfinite(rs.time_budget)) throw UsageError{"--time must be > 0 seconds"};
-  }
-  if (args.value("target-error")) {
-    rs.target_error = args.get_double("target-error", 0.0);
-    if (!(rs.target_error > 0.0) || !std::isfinite(rs.target_error))
-      throw UsageError{"--target-error must be a relative RMSE > 0 (e.g. 0.01)"};
-  }
-  rs.adaptive = args.flag("adaptive");
+  rs.time_budget = time_budget;
+  rs.target_error = target_error;
+  rs.adaptive = adaptive;
   const bool budget = rs.time_budget > 0.0 || rs.target_error > 0.0;
-  rs.spp = args.get_int("spp", budget ? (1 << 24) : 64, 1, 1 << 24);
-  rs.max_depth = args.get_int("max-depth", 64, 1, 100000);
-  rs.rr_depth = args.get_int("rr-depth", 5, 0, 100000);
-  rs.threads = args.get_int("threads", 0, 0, 4096);
-  rs.seed = uint64_t(args.get_int("seed", 0, 0, 2147483647));
-  rs.spectral = args.flag("spectral");
-  if (auto v = args.value("integrator")) {
-    auto k = render::parse_integrator(*v);
-    if (!k) throw UsageError{"--integrator must be path, direct, albedo, normal or depth, got '" + *v + "'"};
+  rs.spp = budget && !c.given(spp_opt) ? int(r::kSppLimit.max) : spp;
+  rs.seed = uint64_t(seed);
+  rs.spectral = spectral;
+  if (!integrator.empty()) {
+    auto k = render::parse_integrator(integrator);
+    if (!k) throw UsageError{"--integrator must be path, direct, albedo, normal or depth, got '" + integrator + "'"};
     rs.integrator = *k;
   }
-  if (auto v = args.value("sampler")) {
-    auto k = render::parse_sampler(*v);
-    if (!k) throw UsageError{"--sampler must be sobol or independent, got '" + *v + "'"};
+  if (!sampler.empty()) {
+    auto k = render::parse_sampler(sampler);
+    if (!k) throw UsageError{"--sampler must be sobol or independent, got '" + sampler + "'"};
     rs.sampler = *k;
   }
-  if (auto v = args.value("filter")) {
-    auto k = render::parse_filter(*v);
-    if (!k) throw UsageError{"--filter must be box or gaussian, got '" + *v + "'"};
+  if (!filter.empty()) {
+    auto k = render::parse_filter(filter);
+    if (!k) throw UsageError{"--filter must be box or gaussian, got '" + filter + "'"};
     rs.filter = *k;
   }
-  if (auto v = args.value("kernel")) {
-    auto k = render::parse_kernel_mode(*v);
-    if (!k) throw UsageError{"--kernel must be auto or general, got '" + *v + "'"};
+  if (!kernel.empty()) {
+    auto k = render::parse_kernel_mode(kernel);
+    if (!k) throw UsageError{"--kernel must be auto or general, got '" + kernel + "'"};
     rs.kernel = *k;
   }
-  if (auto v = args.value("aov")) {
+  if (!aov.empty()) {
+    const std::string* v = &aov;
     size_t pos = 0;
     while (pos <= v->size()) {
       const size_t comma = v->find(',', pos);
@@ -200,11 +205,7 @@ int cmd_render(int argc, char** argv) {
     }
   }
 
-  const bool resume = args.flag("resume");
-  const double checkpoint_every = args.get_double("checkpoint", 0.0);
-  if (args.value("checkpoint") && !(checkpoint_every > 0.0 && checkpoint_every < 1e9))
-    throw UsageError{"--checkpoint must be a number of seconds > 0, got '" + *args.value("checkpoint") + "'"};
-  if ((resume || checkpoint_every > 0.0) && args.flag("adaptive"))
+  if ((resume || c.given(ck_opt)) && adaptive)
     throw UsageError{"--checkpoint and --resume cannot be combined with --adaptive (an adaptive render's passes "
                      "are not whole samples per pixel)"};
   const std::string checkpoint_path = out_path + ".checkpoint";
@@ -215,8 +216,9 @@ int cmd_render(int argc, char** argv) {
   // ---- load ----------------------------------------------------------------
   const auto t0 = std::chrono::steady_clock::now();
   scene::LoadOptions lo;
-  lo.scene_index = args.get_int("scene", -1, -1, 1 << 20);
-  if (auto v = args.value("allow-dir")) {
+  lo.scene_index = scene_index;
+  if (!allow_dir.empty()) {
+    const std::string* v = &allow_dir;
     size_t pos = 0;
     while (pos <= v->size()) {
       const size_t comma = v->find(',', pos);
@@ -229,37 +231,34 @@ int cmd_render(int argc, char** argv) {
   if (!quiet)
     for (const std::string& w : scene.warnings) std::fprintf(stderr, "odraz render: warning: %s\n", w.c_str());
   if (same_file(out_path, scene_path)) throw InputError(out_path + ": the output would overwrite the scene file");
-  if (auto env = args.value("env")) {
-    if (args.value("sky")) throw UsageError{"give --env or --sky, not both"};
-    if (!std::filesystem::is_regular_file(*env))
-      throw InputError(*env + ": the environment map (--env) does not exist or is not a file");
-    if (same_file(out_path, *env)) throw InputError(out_path + ": the output would overwrite the environment map");
+  if (c.given(env_opt)) {
+    if (c.given(sky_opt)) throw UsageError{"give --env or --sky, not both"};
+    if (!std::filesystem::is_regular_file(env))
+      throw InputError(env + ": the environment map (--env) does not exist or is not a file");
+    if (same_file(out_path, env)) throw InputError(out_path + ": the output would overwrite the environment map");
     scene.environment.type = scene::Environment::Type::Map;
-    scene.environment.map_path = *env;
+    scene.environment.map_path = env;
   }
-  if (auto sky = args.value("sky")) {
+  if (c.given(sky_opt)) {
     scene.environment.type = scene::Environment::Type::Uniform;
-    scene.environment.radiance = parse_rgb("sky", *sky);
+    scene.environment.radiance = parse_rgb("sky", sky);
     if (!is_valid_radiance(scene.environment.radiance)) throw UsageError{"--sky must be finite and >= 0"};
   }
-  if (args.value("env-scale")) {
-    scene.environment.scale = float(args.get_double("env-scale", 1.0));
-    if (scene.environment.scale < 0.0f) throw UsageError{"--env-scale must be >= 0"};
-  }
-  if (args.value("env-rotate")) scene.environment.rotation_deg = float(args.get_double("env-rotate", 0.0));
+  if (c.given(env_scale_opt)) scene.environment.scale = float(env_scale);
+  if (c.given(env_rotate_opt)) scene.environment.rotation_deg = float(env_rotate);
 
   // Camera by name or index, and the image size from its aspect ratio.
-  if (auto c = args.value("camera")) {
+  if (!camera.empty()) {
     int found = -1;
     for (size_t i = 0; i < scene.cameras.size(); ++i)
-      if (scene.cameras[i].name == *c) found = int(i);
+      if (scene.cameras[i].name == camera) found = int(i);
     if (found < 0) {
       char* end = nullptr;
-      const long idx = std::strtol(c->c_str(), &end, 10);
-      if (end != c->c_str() && *end == '\0' && idx >= 0 && idx < long(scene.cameras.size())) found = int(idx);
+      const long idx = std::strtol(camera.c_str(), &end, 10);
+      if (end != camera.c_str() && *end == '\0' && idx >= 0 && idx < long(scene.cameras.size())) found = int(idx);
     }
     if (found < 0)
-      throw InputError(scene_path + ": no camera named or numbered '" + *c + "' (the file has " +
+      throw InputError(scene_path + ": no camera named or numbered '" + camera + "' (the file has " +
                        std::to_string(scene.cameras.size()) + ")");
     rs.camera = found;
   }
@@ -269,9 +268,9 @@ int cmd_render(int argc, char** argv) {
     if (cam.type == scene::Camera::Type::Orthographic && cam.ymag > 0.0f) aspect = cam.xmag / cam.ymag;
     else if (cam.aspect && *cam.aspect > 0.0f) aspect = *cam.aspect;
   }
-  const bool has_w = args.value("width").has_value(), has_h = args.value("height").has_value();
-  rs.width = args.get_int("width", 512, 1, 65536);
-  rs.height = args.get_int("height", std::max(1, int(std::lround(rs.width / aspect))), 1, 65536);
+  const bool has_w = c.given(w_opt), has_h = c.given(h_opt);
+  rs.width = width;
+  rs.height = has_h ? height : std::max(1, int(std::lround(rs.width / aspect)));
   if (has_h && !has_w) rs.width = std::max(1, int(std::lround(rs.height * aspect)));
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -321,7 +320,7 @@ int cmd_render(int argc, char** argv) {
     rs.on_pass = [&](const render::Film& film, int done) {
       if (done >= rs.spp) return;  // complete: the EXR follows
       const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
-      if (since < checkpoint_every && !g_stop.load()) return;
+      if (since < checkpoint_every && !StopSignals::flag()->load()) return;
       render::write_checkpoint(checkpoint_path, checkpoint_key, film, done);
       last_checkpoint = std::chrono::steady_clock::now();
     };
@@ -357,11 +356,13 @@ int cmd_render(int argc, char** argv) {
                    format_duration(p.seconds).c_str(), format_duration(eta).c_str(), sps * 1e-6);
     }
   };
-  g_stop.store(false);
-  auto old_handler = std::signal(SIGINT, on_sigint);
-  // The handler stays until the files are written: a Ctrl-C during the write
+  // SIGINT (Ctrl-C), SIGTERM (kill, a batch system's stop) and SIGHUP (the
+  // terminal closed) all stop the render at the end of the pass. The
+  // handlers stay until the files are written: a signal during the write
   // then only sets the flag instead of killing the process mid-rename.
-  render::RenderResult result = render::render(scene, geometry, rs, progress, &g_stop);
+  std::optional<StopSignals> stop_signals;
+  stop_signals.emplace();
+  render::RenderResult result = render::render(scene, geometry, rs, progress, StopSignals::flag());
   if (tty && !quiet) std::fputc('\n', stderr);
 
   // ---- write -----------------------------------------------------------------------
@@ -388,14 +389,14 @@ int cmd_render(int argc, char** argv) {
   attrs["odraz:adaptive"] = rs.adaptive ? 1 : 0;
   if (rs.time_budget > 0.0) attrs["odraz:timeBudgetSeconds"] = float(rs.time_budget);
   if (rs.target_error > 0.0) attrs["odraz:targetError"] = float(rs.target_error);
-  image::write_exr(out_path, result.image, attrs, args.flag("half") ? image::PixelType::Half : image::PixelType::Float);
-  if (!preview.empty()) image::write_png_preview(preview, result.image, float(args.get_double("exposure", 0.0)));
+  image::write_exr(out_path, result.image, attrs, half ? image::PixelType::Half : image::PixelType::Float);
+  if (!preview.empty()) image::write_png_preview(preview, result.image, float(exposure));
   // A complete render needs its checkpoint no more; a partial one keeps it.
   if (!result.partial && (resume || checkpoint_every > 0.0)) {
     std::error_code ec;
     std::filesystem::remove(checkpoint_path, ec);
   }
-  std::signal(SIGINT, old_handler);
+  stop_signals.reset();
 
   if (!quiet) {
     const double rays_per_s = result.render_seconds > 0 ? double(result.rays) / result.render_seconds : 0.0;
@@ -410,7 +411,8 @@ int cmd_render(int argc, char** argv) {
                  result.stopped == render::StopReason::Time          ? "; stopped by --time"
                  : result.stopped == render::StopReason::TargetError ? "; stopped by --target-error"
                                                                      : "");
-    std::fprintf(stderr, "odraz render: kernel %s (--kernel %s), max depth %d%s; effects:\n%s",
+    if (verbose)
+      std::fprintf(stderr, "odraz render: kernel %s (--kernel %s), max depth %d%s; effects:\n%s",
                  render::to_string(result.kernel), render::to_string(rs.kernel), result.max_depth,
                  result.max_depth < rs.max_depth ? " (bounded by the scene analysis)" : "",
                  render::format_effects(result.features).c_str());

@@ -26,11 +26,12 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "args.h"
+#include "cli.h"
 #include "commands.h"
 #include "common/error.h"
 #include "geometry/geometry.h"
@@ -45,9 +46,7 @@ namespace {
 namespace fs = std::filesystem;
 using render::RenderSettings;
 
-const char* kStudyHelp =
-    "usage: odraz study SCENE [--reference REF.exr] [--out DIR] [options]\n"
-    "\n"
+const char* kStudyDescription =
     "What accuracy costs in time: renders a reference (or reads REF.exr, which must have\n"
     "the study's size), then sweeps the knobs that trade accuracy for time, each point\n"
     "rendered with several seeds and compared with the reference, and writes DIR/study.csv,\n"
@@ -55,22 +54,12 @@ const char* kStudyHelp =
     "Plot with\n"
     "  /usr/bin/python3 scripts/plot_study.py DIR\n"
     "SCENE is a glTF file or builtin:cornell | builtin:gallery | builtin:glass |\n"
-    "builtin:whiteout | builtin:furnace (scenes built in code, render/procedural.h).\n"
-    "\n"
-    "  --out DIR            output folder (default study), created if missing\n"
-    "  --reference REF.exr  the reference image instead of rendering one\n"
-    "  --width W, --height H  image size (default 64 x 64)\n"
-    "  --ref-spp N          samples per pixel of the reference (default 4096)\n"
-    "  --seeds K            renders per point (default 4, at least 2)\n"
-    "  --max-spp N          the samples sweep goes 1, 2, 4, ... N (default 256)\n"
-    "  --spp N              samples per pixel of the other knobs' points (default 16)\n"
-    "  --knobs LIST         comma-separated, default all: spp, strategy, equal-time,\n"
-    "                       depth, rr, fresnel, microfacet, bvh, kernel, clamp\n"
-    "  --threads T          worker threads (default: all cores)\n"
-    "  --quick              a tiny configuration (16 x 16, reference 256 spp, 2 seeds,\n"
-    "                       max-spp 8, spp 4): checks that the study runs\n"
-    "\n"
-    "Exit codes: 0 success, 1 runtime failure, 2 bad input.\n";
+    "builtin:whiteout | builtin:furnace (scenes built in code, render/procedural.h).\n";
+
+const char* kStudyFooter =
+    "study.csv is rewritten after every point: Ctrl-C (SIGINT), SIGTERM or SIGHUP stop the\n"
+    "study after the render in progress, keep the points finished (the interrupted one is\n"
+    "dropped) and exit 0.\n";
 
 scene::Scene builtin_scene(const std::string& name) {
   namespace proc = render::procedural;
@@ -138,28 +127,42 @@ struct Row {
 }  // namespace
 
 int cmd_study(int argc, char** argv) {
-  Args args(argc, argv, 2, {"help", "quick"});
-  if (args.flag("help")) {
-    std::fputs(kStudyHelp, stdout);
-    return 0;
-  }
-  args.expect_only({"out", "reference", "width", "height", "ref-spp", "seeds", "max-spp", "spp", "knobs", "threads"});
-  if (args.positional().size() != 1) throw UsageError{"expects one SCENE (a glTF file or builtin:NAME)"};
-  const bool quick = args.flag("quick");
-  const std::string scene_arg = args.positional()[0];
-  const std::string out_dir = args.get_string("out", "study");
-  const int W = args.get_int("width", quick ? 16 : 64, 1, 4096);
-  const int H = args.get_int("height", W, 1, 4096);
-  const int ref_spp = args.get_int("ref-spp", quick ? 256 : 4096, 1, 1 << 24);
-  const int K = args.get_int("seeds", quick ? 2 : 4, 2, 1000);
-  const int max_spp = args.get_int("max-spp", quick ? 8 : 256, 1, 1 << 20);
-  const int knob_spp = args.get_int("spp", quick ? 4 : 16, 1, 1 << 20);
-  const int threads = args.get_int("threads", 0, 0, 4096);
+  std::string scene_arg, out_dir = "study", reference, knobs_arg;
+  int W = 64, H = 64, ref_spp = 4096, K = 4, max_spp = 256, knob_spp = 16, threads = 0;
+  bool quick = false;
+  Command c("odraz study SCENE [--reference REF.exr] [--out DIR] [options]", kStudyDescription, kStudyFooter);
+  c.positional("SCENE", &scene_arg, "a glTF file or builtin:NAME", false);
+  c.text("-o,--out", &out_dir, "DIR", "output folder, created if missing", "study");
+  CLI::Option* ref_opt = c.text("--reference", &reference, "REF.exr", "the reference image instead of rendering one", "none");
+  CLI::Option* w_opt = c.integer("--width", &W, 1, 4096, "image width", "64; 16 with --quick");
+  CLI::Option* h_opt = c.integer("--height", &H, 1, 4096, "image height", "the width");
+  CLI::Option* ref_spp_opt =
+      c.setting("--ref-spp", &ref_spp, render::kSppLimit, "samples per pixel of the reference", "4096; 256 with --quick");
+  CLI::Option* seeds_opt = c.integer("--seeds", &K, 2, 1000, "renders per point", "4; 2 with --quick");
+  CLI::Option* max_spp_opt =
+      c.integer("--max-spp", &max_spp, 1, 1 << 20, "the samples sweep goes 1, 2, 4, ... N", "256; 8 with --quick");
+  CLI::Option* spp_opt =
+      c.integer("-s,--spp", &knob_spp, 1, 1 << 20, "samples per pixel of the other knobs' points", "16; 4 with --quick");
+  CLI::Option* knobs_opt = c.text("--knobs", &knobs_arg, "LIST",
+                                  "comma-separated: spp, strategy, equal-time, depth, rr,\nfresnel, microfacet, bvh, "
+                                  "kernel, clamp",
+                                  "all");
+  c.setting("-t,--threads", &threads, render::kThreadsLimit, "worker threads", "0: all cores");
+  c.flag("--quick", &quick,
+         "a tiny configuration (16 x 16, reference 256 spp, 2 seeds,\nmax-spp 8, spp 4): checks that the study runs");
+  if (!c.parse(argc, argv, "expects one SCENE (a glTF file or builtin:NAME)")) return 0;
+  if (scene_arg.empty()) throw UsageError{"expects one SCENE (a glTF file or builtin:NAME)"};
+  if (!c.given(w_opt)) W = quick ? 16 : 64;
+  if (!c.given(h_opt)) H = W;
+  if (!c.given(ref_spp_opt)) ref_spp = quick ? 256 : 4096;
+  if (!c.given(seeds_opt)) K = quick ? 2 : 4;
+  if (!c.given(max_spp_opt)) max_spp = quick ? 8 : 256;
+  if (!c.given(spp_opt)) knob_spp = quick ? 4 : 16;
   const std::vector<std::string> all_knobs = {"spp", "strategy", "equal-time", "depth", "rr",
                                               "fresnel", "microfacet", "bvh", "kernel", "clamp"};
   std::vector<std::string> knobs = all_knobs;
-  if (auto v = args.value("knobs")) {
-    knobs = split(*v);
+  if (c.given(knobs_opt)) {
+    knobs = split(knobs_arg);
     for (const std::string& k : knobs)
       if (std::find(all_knobs.begin(), all_knobs.end(), k) == all_knobs.end())
         throw UsageError{"--knobs: unknown knob '" + k +
@@ -167,12 +170,50 @@ int cmd_study(int argc, char** argv) {
   }
   auto wants = [&](const char* k) { return std::find(knobs.begin(), knobs.end(), k) != knobs.end(); };
 
+  // ---- CSV -------------------------------------------------------------------------
+  // Written whole after every point (then renamed over the last one), so a
+  // stopped or killed study keeps the points it finished.
+  std::vector<Row> rows;
+  const std::string csv = (fs::path(out_dir) / "study.csv").string();
+  std::vector<Point> points;
+  auto write_csv = [&] {
+    const std::string tmp = csv + ".tmp";
+    {
+      std::ofstream f(tmp);
+      if (!f) throw RuntimeError(tmp + ": cannot write");
+      f << "scene,knob,value,biased,reference,width,height,seeds,spp,render_s,render_s_ci95,bvh_s,rel_rmse,"
+           "rel_rmse_ci95,rel_mse,bias2_rel,variance_rel,est_rel_rmse\n";
+      char buf[512];
+      for (const Row& r : rows) {
+        std::snprintf(buf, sizeof buf, "%s,%s,%s,%d,%s,%d,%d,%d,%.2f,%.6g,%.3g,%.6g,%.6g,%.3g,%.6g,%.6g,%.6g,%.6g\n",
+                      scene_arg.c_str(), r.p.knob.c_str(), r.p.value.c_str(), r.p.biased ? 1 : 0,
+                      r.p.reference == 1 ? "exact-fresnel" : "main", W, H, r.seeds, r.spp, r.render_s, r.render_s_ci,
+                      r.bvh_s, r.rel_rmse, r.rel_rmse_ci, r.rel_mse, r.bias2, r.variance, r.est);
+        f << buf;
+      }
+      if (!f.flush()) throw RuntimeError(tmp + ": cannot write");
+    }
+    std::error_code rename_error;
+    fs::rename(tmp, csv, rename_error);
+    if (rename_error) throw RuntimeError(csv + ": cannot write: " + rename_error.message());
+  };
+  auto interrupted = [&] {
+    write_csv();
+    std::fprintf(stderr, "odraz study: interrupted: wrote %s with the %zu points finished\n", csv.c_str(),
+                 rows.size());
+    return kExitOk;
+  };
+
   // ---- scene, output folder --------------------------------------------------
   scene::Scene scene = scene_arg.rfind("builtin:", 0) == 0 ? builtin_scene(scene_arg.substr(8))
                                                            : scene::load_gltf(scene_arg);
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (!fs::is_directory(out_dir)) throw RuntimeError(out_dir + ": cannot create the output folder");
+  // SIGINT, SIGTERM and SIGHUP stop the render in progress at the end of its
+  // pass (render()'s stop flag); the study then keeps what it has finished.
+  const StopSignals stop_signals;
+  std::atomic<bool>* const stop = StopSignals::flag();
 
   std::map<geometry::BuildQuality, std::unique_ptr<geometry::Geometry>> geos;
   auto geometry_for = [&](geometry::BuildQuality q) -> const geometry::Geometry& {
@@ -195,7 +236,8 @@ int cmd_study(int argc, char** argv) {
   };
   auto render_reference = [&](const RenderSettings& rs, const std::string& path, const char* what) {
     std::fprintf(stderr, "odraz study: rendering the %s reference, %dx%d at %d spp...\n", what, W, H, rs.spp);
-    const render::RenderResult r = render::render(scene, geo, rs);
+    const render::RenderResult r = render::render(scene, geo, rs, {}, stop);
+    if (r.partial) return std::optional<Reference>();  // interrupted: no reference, no points
     image::Attributes attrs;
     attrs["odraz:spp"] = r.samples;
     attrs["odraz:relativeRmseEstimate"] = float(r.relative_rmse);
@@ -206,13 +248,14 @@ int cmd_study(int argc, char** argv) {
     ref.mse = sqr(r.relative_rmse * ref.mean);
     std::fprintf(stderr, "odraz study: reference %s: %.1fs, estimated relative RMSE %.2g\n", path.c_str(),
                  r.render_seconds, r.relative_rmse);
-    return ref;
+    return std::optional<Reference>(ref);
   };
   RenderSettings ref_rs = base;
   ref_rs.spp = ref_spp;
   ref_rs.seed = 9001;
   Reference ref;
-  if (auto path = args.value("reference")) {
+  if (c.given(ref_opt)) {
+    const std::string* path = &reference;
     image::Attributes attrs;
     const image::FloatImage img = image::read_image(*path, &attrs);
     if (img.width != W || img.height != H || img.channels() < 3)
@@ -224,7 +267,9 @@ int cmd_study(int argc, char** argv) {
     if (it != attrs.end())
       if (const float* e = std::get_if<float>(&it->second)) ref.mse = sqr(double(*e) * ref.mean);
   } else {
-    ref = render_reference(ref_rs, (fs::path(out_dir) / "reference.exr").string(), "main");
+    const auto r = render_reference(ref_rs, (fs::path(out_dir) / "reference.exr").string(), "main");
+    if (!r) return interrupted();
+    ref = *r;
   }
   if (!(ref.mean > 0.0)) throw InputError(scene_arg + ": the reference image is black; nothing to measure");
   {
@@ -240,11 +285,12 @@ int cmd_study(int argc, char** argv) {
     RenderSettings rs = ref_rs;
     rs.spp = std::max(1, ref_spp / 2);
     rs.materials.exact_fresnel = true;
-    ref_exact = render_reference(rs, (fs::path(out_dir) / "reference-exact-fresnel.exr").string(), "exact-Fresnel");
+    const auto r = render_reference(rs, (fs::path(out_dir) / "reference-exact-fresnel.exr").string(), "exact-Fresnel");
+    if (!r) return interrupted();
+    ref_exact = *r;
   }
 
   // ---- the points ----------------------------------------------------------------
-  std::vector<Point> points;
   auto add = [&](const char* knob, std::string value, const std::function<void(Point&)>& f) {
     Point p;
     p.knob = knob;
@@ -301,8 +347,9 @@ int cmd_study(int argc, char** argv) {
     }
 
   // ---- run -----------------------------------------------------------------------
-  std::vector<Row> rows;
-  auto run_point = [&](const Point& p) {
+  // Renders one point; false when a stop signal interrupted it (the point is
+  // dropped: its renders are partial).
+  auto run_point = [&](const Point& p) -> bool {
     const Reference& R = p.reference == 1 ? ref_exact : ref;
     const geometry::Geometry& g = geometry_for(p.quality);
     const size_t n = R.rgb.size();
@@ -314,7 +361,8 @@ int cmd_study(int argc, char** argv) {
     for (int k = 0; k < K; ++k) {
       RenderSettings rs = p.rs;
       rs.seed = uint64_t(100 + k);
-      const render::RenderResult r = render::render(scene, g, rs);
+      const render::RenderResult r = render::render(scene, g, rs, {}, stop);
+      if (r.partial && r.stopped == render::StopReason::Interrupted) return false;
       const std::vector<double> m = rgb_of(r.image);
       double se = 0.0, rse = 0.0;
       for (size_t i = 0; i < n; ++i) {
@@ -356,8 +404,11 @@ int cmd_study(int argc, char** argv) {
                 row.variance, row.est);
     std::fflush(stdout);
     rows.push_back(row);
+    write_csv();
+    return true;
   };
-  for (const Point& p : points) run_point(p);
+  for (const Point& p : points)
+    if (!run_point(p)) return interrupted();
 
   // Equal time: every strategy gets the time MIS takes at knob_spp.
   if (wants("equal-time")) {
@@ -365,7 +416,9 @@ int cmd_study(int argc, char** argv) {
     {
       RenderSettings rs = base;
       rs.seed = 100;
-      budget = std::max(render::render(scene, geo, rs).render_seconds, 0.05);
+      const render::RenderResult r = render::render(scene, geo, rs, {}, stop);
+      if (r.partial) return interrupted();
+      budget = std::max(r.render_seconds, 0.05);
     }
     for (render::Strategy s : strategies) {
       Point p;
@@ -376,30 +429,11 @@ int cmd_study(int argc, char** argv) {
       p.rs.strategy = s;
       p.rs.time_budget = budget;
       p.png = std::string("equal-time-") + render::to_string(s) + ".png";
-      run_point(p);
+      if (!run_point(p)) return interrupted();
     }
   }
 
-  // ---- CSV (written whole, then renamed) -------------------------------------------
-  const std::string csv = (fs::path(out_dir) / "study.csv").string();
-  const std::string tmp = csv + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw RuntimeError(tmp + ": cannot write");
-    f << "scene,knob,value,biased,reference,width,height,seeds,spp,render_s,render_s_ci95,bvh_s,rel_rmse,"
-         "rel_rmse_ci95,rel_mse,bias2_rel,variance_rel,est_rel_rmse\n";
-    char buf[512];
-    for (const Row& r : rows) {
-      std::snprintf(buf, sizeof buf, "%s,%s,%s,%d,%s,%d,%d,%d,%.2f,%.6g,%.3g,%.6g,%.6g,%.3g,%.6g,%.6g,%.6g,%.6g\n",
-                    scene_arg.c_str(), r.p.knob.c_str(), r.p.value.c_str(), r.p.biased ? 1 : 0,
-                    r.p.reference == 1 ? "exact-fresnel" : "main", W, H, r.seeds, r.spp, r.render_s, r.render_s_ci,
-                    r.bvh_s, r.rel_rmse, r.rel_rmse_ci, r.rel_mse, r.bias2, r.variance, r.est);
-      f << buf;
-    }
-    if (!f.flush()) throw RuntimeError(tmp + ": cannot write");
-  }
-  fs::rename(tmp, csv, ec);
-  if (ec) throw RuntimeError(csv + ": cannot write: " + ec.message());
+  write_csv();
   std::fprintf(stderr, "odraz study: wrote %s (%zu points); plot with /usr/bin/python3 scripts/plot_study.py %s\n",
                csv.c_str(), rows.size(), out_dir.c_str());
   return 0;

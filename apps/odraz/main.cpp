@@ -4,7 +4,7 @@
 #include <exception>
 #include <string>
 
-#include "args.h"
+#include "cli.h"
 #include "commands.h"
 #include "common/error.h"
 

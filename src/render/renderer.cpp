@@ -75,12 +75,19 @@ DVec3 clip_to_gamut(DVec3 c) {
 
 void validate(const RenderSettings& s, const scene::Scene& scene) {
   auto fail = [](const std::string& m) { throw InputError("render settings: " + m); };
-  if (s.width <= 0 || s.height <= 0 || s.width > 65536 || s.height > 65536)
-    fail("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " must be within 1..65536");
-  if (s.spp <= 0) fail("samples per pixel must be >= 1, got " + std::to_string(s.spp));
-  if (s.max_depth < 0) fail("max depth must be >= 0, got " + std::to_string(s.max_depth));
-  if (s.rr_depth < 1) fail("Russian roulette depth must be >= 1, got " + std::to_string(s.rr_depth));
-  if (s.threads < 0) fail("threads must be >= 0, got " + std::to_string(s.threads));
+  auto check = [&](const SettingLimit& l, int64_t v) {
+    if (!l.contains(v))
+      fail(std::string(l.name) + " must be within " + std::to_string(l.min) + ".." + std::to_string(l.max) +
+           ", got " + std::to_string(v));
+  };
+  check(kWidthLimit, s.width);
+  check(kHeightLimit, s.height);
+  check(kSppLimit, s.spp);
+  check(kMaxDepthLimit, s.max_depth);
+  check(kRrDepthLimit, s.rr_depth);
+  check(kThreadsLimit, s.threads);
+  // Guard: a seed above 2^63 is no int64_t; it is out of range all the same.
+  check(kSeedLimit, s.seed > uint64_t(kSeedLimit.max) ? kSeedLimit.max + 1 : int64_t(s.seed));
   if (s.tile_size < 1) fail("tile size must be >= 1, got " + std::to_string(s.tile_size));
   if (!(s.clamp >= 0.0f) || !std::isfinite(s.clamp)) fail("clamp must be finite and >= 0, got " + std::to_string(s.clamp));
   if (!(s.time_budget >= 0.0) || !std::isfinite(s.time_budget))

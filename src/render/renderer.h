@@ -83,13 +83,33 @@ std::optional<SamplerKind> parse_sampler(std::string_view name);
 const char* to_string(PixelFilter f);
 std::optional<PixelFilter> parse_filter(std::string_view name);
 
+// The ranges of the numeric settings, and their defaults: the one list that
+// render() checks (renderer.cpp validate) and that the command line checks
+// its options against and prints in --help. spp up to 2^24 is also the
+// "unlimited" bound of time and error budgets; the seed stays within a 32-bit
+// int, as the EXR attribute odraz:seed stores it; max_depth 0 sees only the
+// emitters the camera sees.
+struct SettingLimit {
+  const char* name;  // as options and messages name it: "spp", "max-depth"
+  int64_t min, max;
+  int64_t initial;   // RenderSettings' default
+  bool contains(int64_t v) const { return v >= min && v <= max; }
+};
+inline constexpr SettingLimit kWidthLimit{"width", 1, 65536, 256};
+inline constexpr SettingLimit kHeightLimit{"height", 1, 65536, 256};
+inline constexpr SettingLimit kSppLimit{"spp", 1, int64_t(1) << 24, 16};
+inline constexpr SettingLimit kMaxDepthLimit{"max-depth", 0, 100000, 64};
+inline constexpr SettingLimit kRrDepthLimit{"rr-depth", 1, 100000, 5};
+inline constexpr SettingLimit kThreadsLimit{"threads", 0, 4096, 0};
+inline constexpr SettingLimit kSeedLimit{"seed", 0, 2147483647, 0};
+
 struct RenderSettings {
-  int width = 256, height = 256;
-  int spp = 16;         // samples per pixel
-  int max_depth = 64;   // maximum number of scattering events of a path
-  int rr_depth = 5;     // Russian roulette from this bounce on
-  uint64_t seed = 0;
-  int threads = 0;      // 0: all hardware threads
+  int width = int(kWidthLimit.initial), height = int(kHeightLimit.initial);
+  int spp = int(kSppLimit.initial);              // samples per pixel
+  int max_depth = int(kMaxDepthLimit.initial);   // maximum number of scattering events of a path
+  int rr_depth = int(kRrDepthLimit.initial);     // Russian roulette from this bounce on
+  uint64_t seed = uint64_t(kSeedLimit.initial);
+  int threads = int(kThreadsLimit.initial);      // 0: all hardware threads
   IntegratorKind integrator = IntegratorKind::Path;
   SamplerKind sampler = SamplerKind::Sobol;
   PixelFilter filter = PixelFilter::Box;
