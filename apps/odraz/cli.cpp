@@ -34,7 +34,11 @@ const int kStopSignals[3] = {SIGINT, SIGTERM, SIGHUP};
 
 StopSignals::StopSignals() {
   g_stop.store(false);
-  for (int i = 0; i < 3; ++i) previous_[i] = std::signal(kStopSignals[i], odraz_cli_on_stop_signal);
+  for (int i = 0; i < 3; ++i) {
+    previous_[i] = std::signal(kStopSignals[i], odraz_cli_on_stop_signal);
+    // Guard: a signal the parent set to be ignored (nohup: SIGHUP) stays ignored.
+    if (previous_[i] == SIG_IGN) std::signal(kStopSignals[i], SIG_IGN);
+  }
 }
 StopSignals::~StopSignals() {
   for (int i = 0; i < 3; ++i) std::signal(kStopSignals[i], previous_[i]);

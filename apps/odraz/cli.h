@@ -35,7 +35,8 @@ struct UsageError {
 // SIGINT (Ctrl-C), SIGTERM (kill, a batch system's stop) and SIGHUP (the
 // terminal closed) while one lives: each sets stop_requested() (render()'s
 // stop flag: the render ends after its pass) instead of killing the process.
-// Restores the previous handlers when it ends.
+// A signal that was ignored (nohup's SIGHUP) stays ignored. Restores the
+// previous handlers when it ends.
 class StopSignals {
  public:
   StopSignals();

@@ -1,9 +1,10 @@
 // tests/cli/cli_runner.h: runs the `odraz` binary as a child process
 // (fork + execv, no shell), with stdin from /dev/null, stdout and stderr
 // captured through pipes, an optional working directory, a wall-clock
-// timeout (SIGKILL when exceeded) and an optional SIGINT sent once the child
-// has installed its own SIGINT handler (read from /proc/<pid>/status, so the
-// signal never hits the default action while the binary is still starting).
+// timeout (SIGKILL when exceeded) and an optional signal (SIGINT, SIGTERM,
+// ...) sent once the child has installed its own handler for it (read from
+// /proc/<pid>/status, so the signal never hits the default action while the
+// binary is still starting), after a delay or once its stdout holds a text.
 #pragma once
 
 #include <fcntl.h>
@@ -28,16 +29,19 @@ inline std::string odraz_binary() { return std::string(ODRAZ_BINARY_DIR) + "/app
 struct RunOptions {
   std::string cwd;              // "" : the test's own working directory
   double timeout_s = 60.0;      // then SIGKILL, timed_out = true
-  // >= 0: send one SIGINT this many seconds after the child is first seen
-  // catching SIGINT (the render loop is running by then).
+  // >= 0: send one `signal` this many seconds after the child is first seen
+  // catching it (the render loop is running by then) and, when
+  // signal_after_stdout is not empty, its stdout contains that text.
   double sigint_after_s = -1.0;
+  int signal = SIGINT;
+  std::string signal_after_stdout;
 };
 
 struct RunResult {
   int exit_code = -1;    // exit status when the child exited normally, else -1
   int term_signal = 0;   // the signal that killed it, else 0
   bool timed_out = false;
-  bool sigint_sent = false;
+  bool sigint_sent = false;  // the signal of RunOptions::signal was sent
   double seconds = 0.0;  // wall clock from fork to reaping
   std::string out, err;
 
@@ -112,9 +116,11 @@ inline RunResult run_odraz(const std::vector<std::string>& args, const RunOption
       if (w == pid) reaped = true;
     }
     if (!reaped && opt.sigint_after_s >= 0.0 && !r.sigint_sent) {
-      if (handler_seen_at < 0.0 && catches_signal(pid, SIGINT)) handler_seen_at = elapsed();
+      const bool text_seen =
+          opt.signal_after_stdout.empty() || r.out.find(opt.signal_after_stdout) != std::string::npos;
+      if (handler_seen_at < 0.0 && text_seen && catches_signal(pid, opt.signal)) handler_seen_at = elapsed();
       if (handler_seen_at >= 0.0 && elapsed() - handler_seen_at >= opt.sigint_after_s) {
-        ::kill(pid, SIGINT);
+        ::kill(pid, opt.signal);
         r.sigint_sent = true;
       }
     }

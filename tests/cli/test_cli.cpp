@@ -9,6 +9,8 @@
 
 #include <signal.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -16,6 +18,7 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -25,6 +28,7 @@
 #include "odraz/io/merl.h"
 #include "render/gltf_test_util.h"
 #include "render/procedural.h"
+#include "render/renderer.h"
 
 namespace {
 
@@ -443,32 +447,37 @@ TEST_F(Cli, FailingWriteIsExit1AndLeavesNoTemporaryFiles) {
 
 // ---- Ctrl-C --------------------------------------------------------------------------
 
-TEST_F(Cli, SigintWritesAPartialExr) {
+// SIGINT (Ctrl-C), SIGTERM and SIGHUP all stop the render the same way.
+TEST_F(Cli, StopSignalsWriteAPartialExr) {
   // Far more samples than can finish: the render runs until interrupted. The
-  // signal goes 0.7 s after the binary installs its SIGINT handler (the
+  // signal goes 0.7 s after the binary installs its handler for it (the
   // render loop is running then; non-tty progress lines only come every 5 s,
   // too late to wait for). The render stops at the end of the current pass
   // (passes are kept under about a second).
-  const std::string out = dir.file("partial.exr");
-  RunOptions opt;
-  opt.sigint_after_s = 0.7;
-  opt.timeout_s = 30.0;
-  const RunResult r = run({"render", scene, "-o", out, "--width", "32", "--height", "24", "--spp", "16000000"}, opt);
-  ASSERT_TRUE(r.sigint_sent) << r.describe();
-  ASSERT_EQ(r.term_signal, 0) << "killed by the signal instead of stopping\n" << r.describe();
-  ASSERT_EQ(r.exit_code, 0) << r.describe();
-  EXPECT_LT(r.seconds, 10.0) << r.describe();
-  odraz::image::Attributes a;
-  const auto img = odraz::image::read_image(out, &a);
-  EXPECT_EQ(img.width, 32);
-  ASSERT_NE(attr<int>(a, "odraz:partial"), nullptr);
-  EXPECT_EQ(*attr<int>(a, "odraz:partial"), 1);
-  ASSERT_NE(attr<int>(a, "odraz:spp"), nullptr);
-  EXPECT_GT(*attr<int>(a, "odraz:spp"), 0);
-  EXPECT_LT(*attr<int>(a, "odraz:spp"), 16000000);
-  EXPECT_EQ(*attr<int>(a, "odraz:sppRequested"), 16000000);
-  EXPECT_NE(r.err.find("partial"), std::string::npos) << r.describe();
-  for (float v : img.pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    SCOPED_TRACE(strsignal(sig));
+    const std::string out = dir.file("partial-" + std::to_string(sig) + ".exr");
+    RunOptions opt;
+    opt.sigint_after_s = 0.7;
+    opt.signal = sig;
+    opt.timeout_s = 30.0;
+    const RunResult r = run({"render", scene, "-o", out, "--width", "32", "--height", "24", "--spp", "16000000"}, opt);
+    ASSERT_TRUE(r.sigint_sent) << r.describe();
+    ASSERT_EQ(r.term_signal, 0) << "killed by the signal instead of stopping\n" << r.describe();
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    EXPECT_LT(r.seconds, 10.0) << r.describe();
+    odraz::image::Attributes a;
+    const auto img = odraz::image::read_image(out, &a);
+    EXPECT_EQ(img.width, 32);
+    ASSERT_NE(attr<int>(a, "odraz:partial"), nullptr);
+    EXPECT_EQ(*attr<int>(a, "odraz:partial"), 1);
+    ASSERT_NE(attr<int>(a, "odraz:spp"), nullptr);
+    EXPECT_GT(*attr<int>(a, "odraz:spp"), 0);
+    EXPECT_LT(*attr<int>(a, "odraz:spp"), 16000000);
+    EXPECT_EQ(*attr<int>(a, "odraz:sppRequested"), 16000000);
+    EXPECT_NE(r.err.find("partial"), std::string::npos) << r.describe();
+    for (float v : img.pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+  }
 }
 
 // ---- odraz info ------------------------------------------------------------------------
@@ -636,6 +645,164 @@ TEST_F(Cli, HelpAndUsage) {
   EXPECT_EQ(unknown.exit_code, 2) << unknown.describe();
   EXPECT_EQ(lines_of(unknown.err).size(), 1u) << unknown.describe();
   EXPECT_NE(unknown.err.find("paint"), std::string::npos) << unknown.describe();
+}
+
+// ---- the command line (CLI11, apps/odraz/cli.h) ------------------------------------------
+
+// A usage error: exit 2, one line on stderr naming `names`, nothing on stdout.
+void expect_usage_error(const RunResult& r, const std::vector<std::string>& names) {
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  EXPECT_EQ(r.out, "") << r.describe();
+  EXPECT_EQ(lines_of(r.err).size(), 1u) << r.describe();
+  for (const auto& n : names) EXPECT_NE(r.err.find(n), std::string::npos) << "should say '" << n << "'\n" << r.describe();
+}
+
+// An unknown option is called unknown (it was "option --bogus needs a
+// value" when last), in every command.
+TEST_F(Cli, UnknownOptionsAreNamedUnknown) {
+  const std::string out = dir.file("u.exr");
+  for (const auto& args : std::vector<std::vector<std::string>>{{"render", scene, "-o", out, "--bogus"},
+                                                                {"render", scene, "--bogus", "1", "-o", out},
+                                                                {"render", "--bogus=1", scene},
+                                                                {"info", scene, "--bogus"},
+                                                                {"fit", "x.binary", "--model", "ward", "--bogus"},
+                                                                {"study", "builtin:furnace", "--bogus"}}) {
+    const RunResult r = run(args);
+    SCOPED_TRACE(args[0]);
+    expect_usage_error(r, {"unknown option --bogus"});
+    EXPECT_EQ(r.err.find("needs a value"), std::string::npos) << r.describe();
+  }
+  // An unknown short option is no scene file.
+  expect_usage_error(run({"info", scene, "-z"}), {"unknown option -z"});
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// Short options: -o -q -t -s (render), and -v adds the effects list that a
+// default run leaves out (one summary line).
+TEST_F(Cli, ShortOptionsQuietAndVerbose) {
+  const std::string out = dir.file("short.exr");
+  const RunResult q = run({"render", scene, "-o", out, "-q", "-t", "2", "-s", "2", "--width", "8", "--height", "6"});
+  ASSERT_EQ(q.exit_code, 0) << q.describe();
+  EXPECT_EQ(q.out, "") << q.describe();
+  EXPECT_EQ(q.err, "") << q.describe();
+  odraz::image::Attributes a;
+  odraz::image::read_image(out, &a);
+  ASSERT_NE(attr<int>(a, "odraz:spp"), nullptr);
+  EXPECT_EQ(*attr<int>(a, "odraz:spp"), 2);
+
+  auto count = [](const std::vector<std::string>& lines, const std::string& text) {
+    return std::count_if(lines.begin(), lines.end(),
+                         [&](const std::string& l) { return l.find(text) != std::string::npos; });
+  };
+  const RunResult d = run({"render", scene, "-o", out, "-s", "2", "--width", "8", "--height", "6"});
+  ASSERT_EQ(d.exit_code, 0) << d.describe();
+  const auto dl = lines_of(d.err);
+  EXPECT_EQ(count(dl, "odraz render: wrote " + out), 1) << d.describe();
+  EXPECT_EQ(count(dl, "effects"), 0) << d.describe();
+  EXPECT_EQ(count(dl, "kernel"), 0) << d.describe();
+  // Non-tty progress: the last pass's line, then the summary; nothing else.
+  EXPECT_EQ(dl.size(), 2u) << d.describe();
+  const RunResult v = run({"render", scene, "-o", out, "-v", "-s", "2", "--width", "8", "--height", "6"});
+  ASSERT_EQ(v.exit_code, 0) << v.describe();
+  const auto vl = lines_of(v.err);
+  EXPECT_EQ(count(vl, "odraz render: wrote " + out), 1) << v.describe();
+  EXPECT_EQ(count(vl, "odraz render: kernel "), 1) << v.describe();
+  EXPECT_GT(count(vl, "simulated:"), 0) << v.describe();
+  EXPECT_GT(vl.size(), dl.size() + 2) << v.describe();
+  expect_usage_error(run({"render", scene, "-o", out, "-q", "-v"}), {"--quiet", "--verbose"});
+}
+
+// Every option is in --help, with its default and range where it has them,
+// and every help states the exit codes; the ranges are the renderer's
+// (render/renderer.h), which the options also enforce: the lowest value
+// passes, one below is refused naming the option (exit 2), and the help
+// says so.
+TEST_F(Cli, HelpListsEveryOptionWithDefaultAndRange) {
+  for (const char* cmd : {"render", "info", "bsdf", "fit", "study"}) {
+    SCOPED_TRACE(cmd);
+    const RunResult r = run({cmd, "--help"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    EXPECT_NE(r.out.find("usage: odraz " + std::string(cmd)), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("Exit codes: 0 success, 1 runtime failure, 2 bad input or usage"), std::string::npos) << r.out;
+    // Each option's entry: its line "  -x,--name KIND  text" and the indented
+    // lines below it. A valued option (a KIND after the names) has a default.
+    const auto lines = lines_of(r.out);
+    int valued = 0;
+    for (size_t i = 0; i < lines.size(); ++i) {
+      if (lines[i].rfind("  -", 0) != 0) continue;
+      std::string entry = lines[i];
+      for (size_t j = i + 1; j < lines.size() && lines[j].rfind("    ", 0) == 0; ++j) entry += " " + lines[j];
+      std::istringstream words(lines[i]);
+      std::string names, kind;
+      words >> names >> kind;
+      const bool has_kind =
+          !kind.empty() && (std::isupper(static_cast<unsigned char>(kind[0])) || kind.find('|') != std::string::npos);
+      if (names == "-h,--help" || !has_kind) continue;
+      ++valued;
+      EXPECT_NE(entry.find("default "), std::string::npos) << entry;
+    }
+    EXPECT_GT(valued, 0) << r.out;
+  }
+  const RunResult h = run({"render", "-h"});
+  for (const char* opt : {"-o,--output", "-s,--spp", "-t,--threads", "-q,--quiet", "-v,--verbose", "--seed",
+                          "--max-depth", "--rr-depth", "--width", "--height", "--checkpoint", "--resume"})
+    EXPECT_NE(h.out.find(opt), std::string::npos) << opt;
+  namespace R = odraz::render;
+  for (const R::SettingLimit& l : {R::kSppLimit, R::kWidthLimit, R::kHeightLimit, R::kMaxDepthLimit,
+                                   R::kRrDepthLimit, R::kThreadsLimit, R::kSeedLimit}) {
+    SCOPED_TRACE(l.name);
+    const std::string range = std::to_string(l.min) + ".." + std::to_string(l.max);
+    EXPECT_NE(h.out.find("--" + std::string(l.name)), std::string::npos) << h.out;
+    EXPECT_NE(h.out.find("[" + range), std::string::npos) << h.out;
+    const std::string out = dir.file(std::string(l.name) + ".exr");
+    // A tiny render with the setting at v (and the other tiny settings).
+    auto with = [&](int64_t v) {
+      std::vector<std::string> a = {"render", scene, "-o", out, "-q", "--" + std::string(l.name), std::to_string(v)};
+      for (const auto& [name, value] : std::vector<std::pair<std::string, std::string>>{
+               {"width", "4"}, {"height", "4"}, {"spp", "1"}})
+        if (name != l.name) a.insert(a.end(), {"--" + name, value});
+      return run(a);
+    };
+    const RunResult lo = with(l.min);
+    EXPECT_EQ(lo.exit_code, 0) << lo.describe();
+    expect_usage_error(with(l.min - 1), {"--" + std::string(l.name), "'" + std::to_string(l.min - 1) + "'"});
+    expect_usage_error(with(l.max + 1), {"--" + std::string(l.name), std::to_string(l.max)});
+  }
+}
+
+// An option given twice is refused naming it (it silently took the last).
+TEST_F(Cli, RepeatedOptionsAreRefused) {
+  const std::string out = dir.file("rep.exr");
+  expect_usage_error(run(small({"render", scene, "-o", out, "--spp", "2"})), {"--spp", "2 times"});
+  expect_usage_error(run(small({"render", scene, "-o", out, "--output", out})), {"--output", "2 times"});
+  expect_usage_error(run(small({"render", scene, "-o", out, "-q", "--quiet"})), {"--quiet", "2 times"});
+  expect_usage_error(run({"bsdf", "ward", "--alpha-x", "0.1", "--alpha-x", "0.2"}), {"--alpha-x", "twice"});
+  expect_usage_error(run({"study", "builtin:furnace", "--quick", "--seeds", "2", "--seeds", "3"}), {"--seeds"});
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// odraz bsdf prints the parameters it used, defaults included, before the
+// albedo table; lobe parameters stay dynamic: one the lobe does not read is
+// refused naming it, and one given without a value means "true" (the lobe
+// then judges the text: ward's alpha_x is a number, so "true" is refused
+// naming it, whether the end or another option follows).
+TEST_F(Cli, BsdfPrintsItsParametersAndReadsValuelessOnesAsTrue) {
+  const RunResult r = run({"bsdf", "ward", "--alpha-x", "0.1", "-n", "2000"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  const size_t params = r.out.find("\nparameters: rho_d=0.5 rho_s=0.2 alpha_x=0.1 alpha_y=0.2 normalization=");
+  ASSERT_NE(params, std::string::npos) << r.out;
+  EXPECT_LT(params, r.out.find("directional albedo")) << r.out;
+  const RunResult ts = run({"bsdf", "torrance-sparrow", "--samples", "2000"});
+  ASSERT_EQ(ts.exit_code, 0) << ts.describe();
+  EXPECT_NE(ts.out.find("parameters: distribution=ggx alpha_x=0.25 alpha_y=0.25 masking=smith-correlated "
+                        "sampling=visible-normals"),
+            std::string::npos)
+      << ts.out;
+  EXPECT_NE(ts.out.find("fresnel=dielectric eta=1.5"), std::string::npos) << ts.out;
+  expect_usage_error(run({"bsdf", "ward", "--glitter", "1"}), {"unknown parameter 'glitter'"});
+  expect_usage_error(run({"bsdf", "ward", "--alpha-x"}), {"alpha_x", "expects one number"});
+  expect_usage_error(run({"bsdf", "ward", "--alpha-x", "--check"}), {"alpha_x", "expects one number"});
+  expect_usage_error(run({"bsdf", "ward", "--normalization", "-c"}), {"normalization", "got 'true'"});
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ TEST(KernelCli, RenderNamesTheKernelInSummaryAndExr) {
     SCOPED_TRACE(mode);
     const std::string out = dir.file(mode + ".exr");
     const RunResult r = run_odraz({"render", kScene, "-o", out, "--width", "16", "--height", "16", "--spp", "2",
-                                   "--kernel", mode});
+                                   "--kernel", mode, "--verbose"});
     ASSERT_EQ(r.exit_code, 0) << r.describe();
     const std::string kernel = mode == "auto" ? "lambert-lights" : "general";
     EXPECT_EQ(kernel_attr(out), kernel);

@@ -116,3 +116,35 @@ TEST(Study, UsageErrors) {
                 .exit_code,
             2);
 }
+
+// Ctrl-C keeps the points finished: study.csv is rewritten after every
+// point, and a stop signal ends the render in progress after its pass (that
+// point is dropped). The spp sweep here runs to 2^20 spp (minutes); the
+// signal goes as soon as the first point's line is on stdout, so the study
+// stops with at least that point and well before the last.
+TEST(Study, SigintKeepsTheFinishedPoints) {
+  TempDir dir;
+  const std::string out = dir.file("study");
+  cli_test::RunOptions opt;
+  opt.cwd = dir.path.string();
+  opt.sigint_after_s = 0.0;
+  opt.signal_after_stdout = "rel. RMSE";
+  opt.timeout_s = 120.0;
+  const auto r = run_odraz({"study", "builtin:furnace", "--width", "16", "--height", "16", "--ref-spp", "64",
+                            "--seeds", "2", "--knobs", "spp", "--max-spp", "1048576", "--out", out},
+                           opt);
+  ASSERT_TRUE(r.sigint_sent) << r.describe();
+  ASSERT_EQ(r.term_signal, 0) << r.describe();
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_NE(r.err.find("interrupted"), std::string::npos) << r.describe();
+  const std::vector<Row> rows = read_csv(out + "/study.csv");
+  ASSERT_GE(rows.size(), 1u) << r.describe();
+  EXPECT_LT(rows.size(), 21u) << r.describe();
+  // The points kept are the sweep's first ones, whole (1, 2, 4, ... spp).
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].at("knob"), "spp");
+    EXPECT_EQ(num(rows[i], "spp"), double(1 << i));
+    EXPECT_TRUE(std::isfinite(num(rows[i], "rel_rmse")));
+  }
+  EXPECT_FALSE(fs::exists(out + "/study.csv.tmp"));
+}
