@@ -1,6 +1,7 @@
 // tests/api/test_render_api.cpp: odraz/render.h, the shared library
 // odraz::render, through its public API only (plus image::read_image to
 // read written EXRs back, and the internal RenderSettings for its defaults).
+#include <type_traits>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -259,10 +260,24 @@ TEST(RenderApi, WrittenExrHasThePixelsAndTheAttributes) {
   ASSERT_EQ(back.channels(), 3);
   EXPECT_EQ(back.pixels, img.rgb);  // float pixels: bitwise
   // Every attribute of the result, as the result holds it.
+  auto as_stored = [](const rd::Attribute& a) {
+    return std::visit(
+        [](const auto& v) -> odraz::image::Attribute {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, rd::Matrix44>) return odraz::image::Matrix44{v.m};
+          else if constexpr (std::is_same_v<T, rd::Chromaticities>) return odraz::image::Chromaticities{v.xy};
+          else return v;
+        },
+        a);
+  };
   for (const auto& [key, value] : img.attributes) {
     ASSERT_TRUE(attrs.count(key)) << key;
-    EXPECT_EQ(attrs.at(key), value) << key;
+    EXPECT_EQ(attrs.at(key), as_stored(value)) << key;
   }
+  // OpenEXR's standard attributes (docs/output.md).
+  EXPECT_EQ(std::get<odraz::image::Chromaticities>(attrs.at("chromaticities")), odraz::image::kRec709);
+  ASSERT_TRUE(std::holds_alternative<odraz::image::Matrix44>(attrs.at("worldToCamera")));
+  ASSERT_TRUE(std::holds_alternative<odraz::image::Matrix44>(attrs.at("worldToNDC")));
   EXPECT_EQ(std::get<std::string>(attrs.at("odraz:scene")), "quad-scene");
   EXPECT_EQ(std::get<std::string>(attrs.at("odraz:version")), std::string(rd::version()));
   EXPECT_EQ(std::get<int>(attrs.at("odraz:spp")), img.samples);
