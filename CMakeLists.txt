@@ -71,7 +71,12 @@ endif()
 
 # ---------------------------------------------------------------------------
 # Install: headers + CMake package exporting odraz::bsdf.
-install(DIRECTORY include/odraz DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(ODRAZ_BUILD_RENDERER)
+  install(DIRECTORY include/odraz DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+else()
+  # odraz/render.h is the renderer library's header: not without it.
+  install(DIRECTORY include/odraz DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "render.h" EXCLUDE)
+endif()
 install(TARGETS odraz_bsdf EXPORT odrazTargets)
 install(EXPORT odrazTargets NAMESPACE odraz::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/odraz)
