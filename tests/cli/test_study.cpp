@@ -56,6 +56,7 @@ TEST(Study, QuickConfigurationRuns) {
   const std::string out = dir.file("study");
   cli_test::RunOptions opt;
   opt.cwd = dir.path.string();
+  opt.timeout_s = 180.0;  // about 55 s in the sanitize build on a loaded machine
   const auto r = run_odraz({"study", "builtin:furnace", "--quick", "--out", out}, opt);
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   const std::vector<Row> rows = read_csv(out + "/study.csv");
