@@ -35,6 +35,11 @@ import sys
 
 from gltf_util import Buffers, add, cross, dot, f32, normalize, scale, sub
 
+# Blender's glTF add-on constant (io_scene_gltf2/blender/com/conversion.py):
+# lumens per watt, the factor between the radiometric numbers the scenes are
+# authored in and KHR_lights_punctual's photometric units.
+PBR_WATTS_TO_LUMENS = 683
+
 # -------------------------------------------------------------- rotations --
 
 
@@ -323,9 +328,14 @@ class Gltf(Buffers):
 
     def light(self, name, kind, color, intensity, position=None, towards=None):
         """KHR_lights_punctual: 'point' at position, or 'directional' shining
-        from `position` towards `towards` (the node's -z)."""
+        from `position` towards `towards` (the node's -z). `intensity` is
+        radiometric (point: W/sr, directional: W/m^2); the file gets the
+        spec's photometric units (candela, lux) at PBR_WATTS_TO_LUMENS lm/W,
+        which odraz's loader divides out again (docs/scene-format.md, "Light
+        units")."""
         self.used.add("KHR_lights_punctual")
-        self.lights.append({"name": name, "type": kind, "color": list(color), "intensity": intensity})
+        self.lights.append({"name": name, "type": kind, "color": list(color),
+                            "intensity": intensity * PBR_WATTS_TO_LUMENS})
         fields = {"extensions": {"KHR_lights_punctual": {"light": len(self.lights) - 1}}}
         if position is not None:
             fields["translation"] = list(position)

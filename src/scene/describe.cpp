@@ -75,7 +75,7 @@ std::string describe(const Scene& s) {
   os << "lights: " << s.lights.size() << "\n";
   for (const PunctualLight& l : s.lights) {
     os << "  " << light_type(l.type) << " \"" << l.name << "\": intensity " << fmt(l.intensity)
-       << (l.type == PunctualLight::Type::Directional ? " lux" : " cd") << ", colour " << fmt(l.color);
+       << (l.type == PunctualLight::Type::Directional ? " W/m^2" : " W/sr") << ", colour " << fmt(l.color);
     if (l.type != PunctualLight::Type::Directional) os << ", at " << fmt(l.position);
     if (l.type != PunctualLight::Type::Point) os << ", towards " << fmt(l.direction);
     os << "\n";

@@ -29,6 +29,7 @@ struct LoadContext {
   std::set<std::string> warned;
   std::vector<std::string> allowed_dirs;  // canonical (LoadOptions::allowed_dirs + own folder); empty: no check
   LoadLimits limits;
+  LightUnits light_units = LightUnits::Photometric;
   size_t decoded_bytes = 0;  // charged so far (see charge)
 
   // Throws InputError "<path>: <element>: <what>".

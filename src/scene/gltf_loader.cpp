@@ -690,7 +690,17 @@ PunctualLight convert_light(const LoadContext& ctx, int index, const std::string
     }
   }
   if (!(l.intensity >= 0.0) || !std::isfinite(l.intensity)) ctx.fail(elem, "intensity must be finite and >= 0");
-  out.intensity = float(l.intensity);
+  // Light units (docs/scene-format.md): KHR_lights_punctual gives candela
+  // (point, spot) and lux (directional). Blender's importer ("Standard"
+  // mode) makes a point or spot light of P = 4 pi cd / 683 W, whose radiant
+  // intensity is P / (4 pi) W/sr, and a sun of S = lx / 683 W/m^2: both are
+  //   radiometric = photometric / 683   (spots not normalised by the cone).
+  // Raw keeps the number as W/sr or W/m^2.
+  const double radiometric = ctx.light_units == LightUnits::Photometric ? l.intensity / kWattsToLumens : l.intensity;
+  // Guard: a finite double beyond float's range would become +inf.
+  if (!(radiometric <= double(std::numeric_limits<float>::max())))
+    ctx.fail(elem, "intensity " + std::to_string(l.intensity) + " is out of range");
+  out.intensity = float(radiometric);
   if (!(l.range >= 0.0) || !std::isfinite(l.range)) ctx.fail(elem, "range must be > 0 (or absent for infinite)");
   out.range = float(l.range);
   if (out.type == PunctualLight::Type::Spot) {
@@ -965,6 +975,7 @@ Scene load_impl(const std::string& path, const LoadOptions& opt) {
   ctx.scene = &scene;
   for (const fs::path& d : allowed) ctx.allowed_dirs.push_back(d.string());
   ctx.limits = opt.limits;
+  ctx.light_units = opt.light_units;
 
   if (!ok) {
     // The most useful explanation first: an unsupported required extension

@@ -23,6 +23,19 @@ struct LoadLimits {
   size_t instances = size_t(1) << 22;       // placed meshes (nodes, GPU instances)
 };
 
+// How KHR_lights_punctual intensities become the renderer's radiometric
+// units (PunctualLight::intensity; docs/scene-format.md, "Light units").
+enum class LightUnits {
+  // The spec's photometric units, as Blender's glTF importer reads them in
+  // its default ("Standard") lighting mode: point and spot intensity in
+  // candela, directional in lux, at kWattsToLumens lm/W:
+  //   I = intensity / 683 W/sr,  E = intensity / 683 W/m^2.
+  Photometric,
+  // The number as it stands: W/sr (point, spot), W/m^2 (directional).
+  Raw,
+};
+inline constexpr double kWattsToLumens = 683.0;  // Blender's PBR_WATTS_TO_LUMENS
+
 struct LoadOptions {
   // Which glTF scene to load (`--scene N`); -1: the file's default scene
   // ("scene"), or 0 when it names none.
@@ -34,6 +47,7 @@ struct LoadOptions {
   // folder or one of these folders.
   std::vector<std::string> allowed_dirs;
   LoadLimits limits;
+  LightUnits light_units = LightUnits::Photometric;
 };
 
 // Loads `path`. Throws odraz::InputError naming the file and the element

@@ -145,8 +145,9 @@ struct PunctualLight {
   enum class Type { Point, Spot, Directional } type = Type::Point;
   std::string name;
   Spectrum color{1.0f};
-  // Point/spot: luminous intensity in candela (W/sr in our radiometric RGB);
-  // directional: illuminance in lux (W/m^2).
+  // Radiometric: point/spot radiant intensity in W/sr, directional
+  // irradiance in W/m^2 on a surface facing the light (x color). The glTF
+  // loader converts the file's candela/lux (LoadOptions::light_units).
   float intensity = 1.0f;
   float range = 0.0f;  // 0: infinite
   float inner_cone = 0.0f, outer_cone = kPiOver4;

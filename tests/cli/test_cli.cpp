@@ -65,7 +65,7 @@ std::string scene_json(const SceneSpec& spec = {}) {
   std::vector<float> pos;
   for (const auto& p : ball.positions) pos.insert(pos.end(), {p.x, p.y, p.z});
   d.triangle_mesh(pos, ball.indices, 1, "ball");
-  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,0.9,0.8],"intensity":60})");
+  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,0.9,0.8],"intensity":40980})");  // 60 W/sr x 683 lm/W
   std::string cam = R"({"name":")" + spec.camera_name + R"(","type":"perspective","perspective":{"yfov":0.7,)";
   if (spec.aspect > 0.0f) cam += "\"aspectRatio\":" + std::to_string(spec.aspect) + ",";
   cam += "\"znear\":0.01}}";

@@ -222,7 +222,7 @@ TEST_F(Robust, ResumeRefusesACheckpointWhoseBufferChanged) {
   gltf_test::Doc d;
   d.add(d.materials, R"({"name":"floor","pbrMetallicRoughness":{"baseColorFactor":[0.6,0.6,0.6,1],"metallicFactor":0}})");
   d.triangle_mesh({-4, 0, 4, 4, 0, 4, 4, 0, -4, -4, 0, -4}, {0, 1, 2, 0, 2, 3}, 0, "floor");
-  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,1,1],"intensity":40})");
+  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,1,1],"intensity":27320})");  // 40 W/sr x 683 lm/W
   d.add(d.cameras, R"({"name":"eye","type":"perspective","perspective":{"yfov":0.8,"znear":0.01}})");
   d.add(d.nodes, R"({"name":"floor","mesh":0})");
   d.add(d.nodes, R"({"name":"bulb","translation":[0,3,0],"extensions":{"KHR_lights_punctual":{"light":0}}})");

@@ -402,7 +402,11 @@ TEST_F(LoaderTest, PunctualLights) {
                      "],\"extensions\":{\"KHR_lights_punctual\":{\"light\":1}}}");
   d.add(d.nodes, "{\"extensions\":{\"KHR_lights_punctual\":{\"light\":2}}}");
   d.scenes = {"{\"nodes\":[0,1,2]}"};
-  const Scene sc = load(d);
+  // Raw: the intensities as W/sr and W/m^2 (the photometric default divides
+  // them by 683: test_light_units.cpp).
+  LoadOptions raw;
+  raw.light_units = LightUnits::Raw;
+  const Scene sc = load(d, "t.gltf", raw);
   ASSERT_EQ(sc.lights.size(), 3u);
   const PunctualLight& pt = sc.lights[0];
   EXPECT_EQ(pt.type, PunctualLight::Type::Point);
@@ -959,14 +963,14 @@ TEST_F(LoaderTest, DescribeSummarisesTheScene) {
   MaterialDoc m(dir, R"({"name":"lamp","emissiveFactor":[1,1,1],
       "extensions":{"ODRAZ_materials_bsdf":{"lobe":"lambert","rho":[0.5,0.5,0.5]}}})");
   m.d.add(m.d.nodes, "{\"mesh\":0,\"translation\":[2,0,0]}");
-  m.d.add(m.d.lights, "{\"type\":\"point\",\"intensity\":7}");
+  m.d.add(m.d.lights, "{\"type\":\"point\",\"intensity\":4781}");  // 7 x 683 cd: 7 W/sr
   m.d.add(m.d.nodes, "{\"extensions\":{\"KHR_lights_punctual\":{\"light\":0}}}");
   m.d.add(m.d.cameras, R"({"name":"cam","type":"perspective","perspective":{"yfov":0.5,"znear":0.1}})");
   m.d.add(m.d.nodes, "{\"camera\":0}");
   m.d.scenes = {"{\"nodes\":[0,1,2,3]}"};
   const std::string text = describe(load(m.d));
   for (const char* want : {"meshes: 1 (1 primitives)", "triangles: 1 unique, 2 instanced", "instances: 2",
-                           "\"lamp\": lobe lambert", "emissive materials: 1 (\"lamp\")", "point", "intensity 7",
+                           "\"lamp\": lobe lambert", "emissive materials: 1 (\"lamp\")", "point", "intensity 7 W/sr",
                            "\"cam\": perspective, yfov 0.5", "bounds:"})
     EXPECT_NE(text.find(want), std::string::npos) << "missing \"" << want << "\" in:\n" << text;
 }
