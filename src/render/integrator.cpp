@@ -144,6 +144,7 @@ SceneFeatures analyze_scene(const scene::Scene& scene, const Materials& material
   f.punctual = lights.has_punctual();
   f.area_lights = lights.has_area_lights();
   f.lit = !lights.empty();
+  f.default_light = lights.default_light_used();
   f.caustics = f.lit && (f.delta_reflection || f.delta_transmission) && (f.diffuse || f.glossy);
   f.convex = eye && convex_body_seen_from(scene, *eye);
   if (!f.lit) f.max_useful_depth = 0;
@@ -186,9 +187,10 @@ std::vector<EffectDecision> decide_effects(const SceneFeatures& f) {
   add("punctual lights", f.punctual,
       f.punctual ? "KHR_lights_punctual lights" : "no punctual light: none sampled");
   add("environment light", f.env,
-      !f.env      ? "no environment: escaping paths carry nothing"
-      : f.env_map ? "an environment map, importance-sampled by a luminance table"
-                  : "a uniform sky: no importance table, uniform directions");
+      !f.env            ? "no environment: escaping paths carry nothing"
+      : f.default_light ? "the default white sky (radiance 1): the scene has no light of its own"
+      : f.env_map       ? "an environment map, importance-sampled by a luminance table"
+                        : "a uniform sky: no importance table, uniform directions");
   const bool sky_only = f.all_lambert && f.env && !f.env_map && !f.area_lights && !f.punctual;
   add("next-event estimation (shadow rays)", f.lit && !sky_only,
       !f.lit     ? "nothing emits: no light to sample"

@@ -105,6 +105,7 @@ struct SceneFeatures {
   bool all_lambert = false;  // every material is constant Lambert (MaterialInfo::lambert)
   bool convex = false;       // one closed convex body seen from outside (a perspective eye outside it)
   bool lit = false;          // some light source or emitter with non-zero power
+  bool default_light = false;  // the environment is the default sky (Lights::default_light_used; env is true)
   // The number of scattering events beyond which nothing can contribute
   // (-1: no bound known): 0 without any light; 1 for a single convex opaque
   // body (a ray leaving its surface never meets the scene again).

@@ -128,7 +128,15 @@ EnvironmentMap load_environment(const scene::Environment& env, const std::string
 
 }  // namespace
 
-Lights::Lights(const scene::Scene& scene, const Materials& materials, const scene::Bounds& bounds)
+scene::Environment default_environment() {
+  scene::Environment e;
+  e.type = scene::Environment::Type::Uniform;
+  e.radiance = Spectrum(1.0f);
+  return e;
+}
+
+Lights::Lights(const scene::Scene& scene, const Materials& materials, const scene::Bounds& bounds,
+               bool default_light)
     : materials_(materials) {
   std::vector<double> power;
   const float radius = bounds.empty() ? 1.0f : std::max(0.5f * glm::length(bounds.extent()), 1e-6f);
@@ -228,8 +236,10 @@ Lights::Lights(const scene::Scene& scene, const Materials& materials, const scen
     power.push_back(pw);
   }
 
-  // Environment.
-  const scene::Environment& env = scene.environment;
+  // Environment; the default one when nothing above was found and the scene
+  // has none (lights.h).
+  default_light_used_ = default_light && kinds_.empty() && scene.environment.type == scene::Environment::Type::None;
+  const scene::Environment env = default_light_used_ ? default_environment() : scene.environment;
   if (env.type != scene::Environment::Type::None) {
     // Guard: a negative or non-finite scale counts as 0.
     const float scale = env.scale >= 0.0f && std::isfinite(env.scale) ? env.scale : 0.0f;

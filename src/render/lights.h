@@ -15,6 +15,11 @@
 //                allows it: the 1/r^2 law holds everywhere). Delta lights.
 //   environment  uniform radiance (sampled uniformly over the sphere, no
 //                table) or an equirectangular map (below), x scale.
+// The default light (RenderSettings::default_light): a scene with no light
+// of any kind (no emissive primitive, no punctual light, no environment;
+// counted as present even at zero power) gets default_environment(), a
+// uniform white sky of radiance 1, as its environment, so that it does not
+// render silently black; default_light_used() says so.
 // Selection: one discrete distribution over all lights, proportional to
 // their power (area: pi A L (x2 two-sided); point: 4 pi I; spot: 2 pi
 // (1 - cos of the mean cone angle) I; directional: pi R^2 E; environment:
@@ -85,11 +90,16 @@ class EnvironmentMap {
   Spectrum average_{0.0f};
 };
 
+// The default light: a uniform sky of radiance 1 (W/(m^2 sr), white).
+scene::Environment default_environment();
+
 class Lights {
  public:
   // Reads the environment map through image::read_image (InputError when
   // missing or corrupt). Keeps references to scene and materials.
-  Lights(const scene::Scene& scene, const Materials& materials, const scene::Bounds& bounds);
+  // default_light: use default_environment() when the scene has no light.
+  Lights(const scene::Scene& scene, const Materials& materials, const scene::Bounds& bounds,
+         bool default_light = false);
 
   enum class Kind : uint8_t { Area, Point, Spot, Directional, Environment };
 
@@ -99,6 +109,8 @@ class Lights {
   float selection_pmf(int light) const { return selection_.pmf(size_t(light)); }
 
   bool has_environment() const { return env_index_ >= 0; }
+  // The environment is default_environment(), the scene having no light.
+  bool default_light_used() const { return default_light_used_; }
   bool has_environment_map() const { return env_map_.width() > 0; }
   bool has_area_lights() const { return !area_.empty(); }
   bool has_punctual() const { return !point_.empty(); }
@@ -214,6 +226,7 @@ class Lights {
   Spectrum env_uniform_{0.0f};
   EnvironmentMap env_map_;
   int env_index_ = -1;
+  bool default_light_used_ = false;
   Distribution1D selection_;
 };
 

@@ -176,7 +176,8 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
 
   const Textures textures(scene);
   const Materials materials(scene, textures, settings.materials);
-  const Lights lights(scene, materials, geometry.bounds());
+  const Lights lights(scene, materials, geometry.bounds(), settings.default_light);
+  result.default_light_used = lights.default_light_used();
   const float aspect = float(settings.width) / float(settings.height);
   const scene::Camera cam = settings.camera >= 0      ? scene.cameras[size_t(settings.camera)]
                             : !scene.cameras.empty() ? scene.cameras[0]

@@ -122,6 +122,12 @@ struct RenderSettings {
   const Film* resume_film = nullptr;
   int resume_samples = 0;
   std::function<void(const Film& film, int samples_done)> on_pass;
+  // No silent black: a scene with no light of any kind (no emissive
+  // primitive, no punctual light, no environment) is lit by
+  // render::default_environment(), a uniform white sky of radiance 1, and
+  // RenderResult::default_light_used says so. false: such a scene renders
+  // black.
+  bool default_light = true;
 };
 
 inline constexpr int kMinTargetSamples = 8;
@@ -160,6 +166,8 @@ struct RenderResult {
   glm::mat4 world_to_camera{1.0f}, world_to_ndc{1.0f};
   KernelId kernel = KernelId::General;  // the kernel that rendered
   int max_depth = 0;                    // the depth bound used (settings, or the analysis' when lower)
+  // The scene had no light and was lit by the default sky (RenderSettings::default_light).
+  bool default_light_used = false;
 };
 
 // Throws odraz::InputError for bad settings (sizes, spp, depths, camera

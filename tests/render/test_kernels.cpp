@@ -63,6 +63,7 @@ RenderSettings settings(KernelMode mode, uint64_t seed) {
   s.sampler = SamplerKind::Independent;
   s.aovs = {Aov::Variance};
   s.kernel = mode;
+  s.default_light = false;  // the scenes' own lights only, as features_of() sees them (the unlit box stays unlit)
   return s;
 }
 
