@@ -1071,6 +1071,13 @@ Scene load_impl(const std::string& path, const LoadOptions& opt) {
 
 }  // namespace
 
+const char* to_string(LightUnits u) { return u == LightUnits::Photometric ? "photometric" : "raw"; }
+std::optional<LightUnits> parse_light_units(std::string_view name) {
+  if (name == "photometric") return LightUnits::Photometric;
+  if (name == "raw") return LightUnits::Raw;
+  return std::nullopt;
+}
+
 Scene load_gltf(const std::string& path, const LoadOptions& opt) {
   try {
     return load_impl(path, opt);

@@ -3,7 +3,9 @@
 // extensions, are described in docs/scene-format.md.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/error.h"
@@ -35,6 +37,9 @@ enum class LightUnits {
   Raw,
 };
 inline constexpr double kWattsToLumens = 683.0;  // Blender's PBR_WATTS_TO_LUMENS
+// "photometric", "raw" (the names a command line uses).
+const char* to_string(LightUnits u);
+std::optional<LightUnits> parse_light_units(std::string_view name);
 
 struct LoadOptions {
   // Which glTF scene to load (`--scene N`); -1: the file's default scene

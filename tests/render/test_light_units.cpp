@@ -175,4 +175,15 @@ TEST_F(LightUnitsTest, DefaultIntensityIsOneCandela) {
   EXPECT_FLOAT_EQ(sc.lights[0].intensity, float(1.0 / 683.0));
 }
 
+// The names the command line will use round-trip; anything else is refused.
+TEST(LightUnitsNames, ParseAndPrint) {
+  for (scene::LightUnits u : {scene::LightUnits::Photometric, scene::LightUnits::Raw})
+    EXPECT_EQ(scene::parse_light_units(scene::to_string(u)), u);
+  EXPECT_STREQ(scene::to_string(scene::LightUnits::Photometric), "photometric");
+  EXPECT_STREQ(scene::to_string(scene::LightUnits::Raw), "raw");
+  EXPECT_FALSE(scene::parse_light_units("candela").has_value());
+  EXPECT_FALSE(scene::parse_light_units("").has_value());
+  EXPECT_FALSE(scene::parse_light_units("Raw").has_value());
+}
+
 }  // namespace
