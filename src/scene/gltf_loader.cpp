@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -698,8 +699,12 @@ PunctualLight convert_light(const LoadContext& ctx, int index, const std::string
   // Raw keeps the number as W/sr or W/m^2.
   const double radiometric = ctx.light_units == LightUnits::Photometric ? l.intensity / kWattsToLumens : l.intensity;
   // Guard: a finite double beyond float's range would become +inf.
-  if (!(radiometric <= double(std::numeric_limits<float>::max())))
-    ctx.fail(elem, "intensity " + std::to_string(l.intensity) + " is out of range");
+  if (!(radiometric <= double(std::numeric_limits<float>::max()))) {
+    char num[32];
+    std::snprintf(num, sizeof num, "%g", l.intensity);
+    ctx.fail(elem, std::string("intensity ") + num + " is beyond the float range (" +
+                       to_string(ctx.light_units) + " units)");
+  }
   out.intensity = float(radiometric);
   if (!(l.range >= 0.0) || !std::isfinite(l.range)) ctx.fail(elem, "range must be > 0 (or absent for infinite)");
   out.range = float(l.range);

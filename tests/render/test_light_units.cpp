@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <string>
 
+#include "common/error.h"
 #include "geometry/geometry.h"
 #include "odraz/math.h"
 #include "render/gltf_test_util.h"
@@ -173,6 +174,23 @@ TEST_F(LightUnitsTest, RawKeepsTheNumber) {
 TEST_F(LightUnitsTest, DefaultIntensityIsOneCandela) {
   const scene::Scene sc = load(plane_under(R"({"type":"point"})"));
   EXPECT_FLOAT_EQ(sc.lights[0].intensity, float(1.0 / 683.0));
+}
+
+// Guard: an intensity that float cannot hold is refused, naming the light
+// (Raw); the photometric division brings the same number into range.
+TEST_F(LightUnitsTest, IntensityBeyondFloatIsRefusedInRaw) {
+  const Doc d = plane_under(R"({"name":"huge","type":"point","intensity":1e39})");
+  const scene::Scene ok = load(d);
+  EXPECT_FLOAT_EQ(ok.lights[0].intensity, float(1e39 / 683.0));
+  try {
+    load(d, scene::LightUnits::Raw);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("t.gltf"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("\"huge\""), std::string::npos) << msg;
+    EXPECT_NE(msg.find("intensity 1e+39 is beyond the float range (raw units)"), std::string::npos) << msg;
+  }
 }
 
 // The names the command line will use round-trip; anything else is refused.
