@@ -25,7 +25,19 @@ int cmd_info(int argc, char** argv) {
             "");
   c.positional("SCENE", &path, "glTF 2.0 scene (.gltf or .glb)", false);
   c.integer("--scene", &opt.scene_index, -1, 1 << 20, "which glTF scene of the file (-1: its default scene)", "-1");
+  std::string light_units;
+  bool no_default_light = false;
+  c.text("--light-units", &light_units, "photometric|raw",
+         "KHR_lights_punctual intensities: photometric (candela,\nlux; 683 lm/W, as Blender reads them) or raw (W/sr, W/m^2)",
+         "photometric");
+  c.flag("--no-default-light", &no_default_light,
+         "analyse a scene with no light as dark, as `odraz render\n--no-default-light` renders it");
   if (!c.parse(argc, argv, "expects exactly one SCENE file")) return 0;
+  if (!light_units.empty()) {
+    auto u = scene::parse_light_units(light_units);
+    if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};
+    opt.light_units = *u;
+  }
   if (path.empty()) throw UsageError{"expects exactly one SCENE file"};
   const scene::Scene s = scene::load_gltf(path, opt);
   std::fputs(scene::describe(s).c_str(), stdout);
@@ -46,7 +58,8 @@ int cmd_info(int argc, char** argv) {
     const render::Textures textures(s);
     const render::Materials materials(s, textures);
     const scene::Bounds bounds = s.world_bounds();
-    const render::Lights lights(s, materials, bounds);
+    // As `odraz render` builds them: a scene with no light gets the default sky.
+    const render::Lights lights(s, materials, bounds, !no_default_light);
     const scene::Camera cam = !s.cameras.empty() ? s.cameras[0] : scene::default_camera(bounds, 1.0f);
     const Vec3 eye(cam.camera_to_world[3]);
     const render::SceneFeatures f =

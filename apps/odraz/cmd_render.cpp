@@ -77,7 +77,9 @@ std::string format_duration(double s) {
 
 int cmd_render(int argc, char** argv) {
   namespace r = render;
-  std::string scene_path, out_path, preview, camera, integrator, sampler, filter, kernel, env, sky, aov, allow_dir;
+  std::string scene_path, out_path, preview, camera, integrator, sampler, filter, kernel, env, sky, aov, allow_dir,
+      light_units;
+  bool no_default_light = false;
   int spp = 64, width = 512, height = 512;
   render::RenderSettings rs;
   int scene_index = -1;
@@ -124,6 +126,11 @@ int cmd_render(int argc, char** argv) {
       c.number("--env-rotate", &env_rotate, "DEG", "", [](double) { return true; },
                "rotates the environment about the up axis, degrees", "0");
   CLI::Option* sky_opt = c.text("--sky", &sky, "R,G,B", "a uniform sky of this radiance instead (finite, >= 0)", "none");
+  c.text("--light-units", &light_units, "photometric|raw",
+         "KHR_lights_punctual intensities: photometric (candela,\nlux; 683 lm/W, as Blender reads them) or raw (W/sr, W/m^2)",
+         "photometric");
+  c.flag("--no-default-light", &no_default_light,
+         "a scene with no light of any kind stays dark (default: it is\nlit by a uniform white sky of radiance 1)");
   c.text("--aov", &aov, "LIST", "extra EXR channels, comma-separated: albedo,normal,depth,variance", "none");
   c.flag("--half", &half, "write half-float pixels (default float)");
   c.flag("--spectral", &spectral,
@@ -213,6 +220,12 @@ int cmd_render(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   scene::LoadOptions lo;
   lo.scene_index = scene_index;
+  if (!light_units.empty()) {
+    auto u = scene::parse_light_units(light_units);
+    if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};
+    lo.light_units = *u;
+  }
+  rs.default_light = !no_default_light;
   if (!allow_dir.empty()) {
     const std::string* v = &allow_dir;
     size_t pos = 0;
@@ -287,7 +300,8 @@ int cmd_render(int argc, char** argv) {
       const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
       return std::to_string(fnv1a(bytes.data(), bytes.size()));
     };
-    std::string fp = file_hash(scene_path) + " scene " + std::to_string(lo.scene_index) + " content " +
+    std::string fp = file_hash(scene_path) + " scene " + std::to_string(lo.scene_index) + " units " +
+                     scene::to_string(lo.light_units) + " content " +
                      std::to_string(scene.content_hash());
     const scene::Environment& e = scene.environment;
     fp += " env " + std::to_string(int(e.type)) + " " + e.map_path + " " + std::to_string(e.scale) + " " +
@@ -385,6 +399,10 @@ int cmd_render(int argc, char** argv) {
                  result.stopped == render::StopReason::Time          ? "; stopped by --time"
                  : result.stopped == render::StopReason::TargetError ? "; stopped by --target-error"
                                                                      : "");
+    if (result.default_light_used)
+      std::fprintf(stderr,
+                   "odraz render: the scene has no light of any kind: lit by the default uniform white sky "
+                   "(--no-default-light keeps it dark)\n");
     if (verbose)
       std::fprintf(stderr, "odraz render: kernel %s (--kernel %s), max depth %d%s; effects:\n%s",
                  render::to_string(result.kernel), render::to_string(rs.kernel), result.max_depth,

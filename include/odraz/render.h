@@ -71,6 +71,10 @@ struct LoadOptions {
   // a URI names must also resolve (links followed) inside the scene's folder
   // or one of these (docs/scene-format.md, docs/robustness.md).
   std::vector<std::string> allowed_dirs;
+  // KHR_lights_punctual intensities: Photometric reads candela and lux with
+  // 683 lm/W as Blender's importer does; Raw reads the number as W/sr or
+  // W/m^2 (docs/scene-format.md, "Light units").
+  enum class LightUnits { Photometric, Raw } light_units = LightUnits::Photometric;
 };
 
 // ---- settings ---------------------------------------------------------------
@@ -85,7 +89,7 @@ struct Settings {
   int spp = 16;          // samples per pixel; with a time budget or target error the upper bound
   int max_depth = 64;    // maximum number of scattering events of a path
   int rr_depth = 5;      // Russian roulette from this bounce on
-  uint64_t seed = 0;     // the image depends only on the seed and the samples taken (bitwise)
+  uint64_t seed = 0;     // 0..2^31-1; the image depends only on the seed and the samples taken (bitwise)
   int threads = 0;       // worker threads of the render's own TBB arena; 0: all hardware threads
   Integrator integrator = Integrator::Path;
   Sampler sampler = Sampler::Sobol;
@@ -95,6 +99,7 @@ struct Settings {
   bool adaptive = false;     // after 16 uniform spp, place samples where the error is
   double time_budget = 0.0;  // seconds, whole passes; 0: none
   double target_error = 0.0; // stop when the relative RMSE's upper bound is <= this; 0: none
+  bool default_light = true; // a scene with no light of any kind is lit by a uniform white sky of 1
 };
 
 // ---- results ----------------------------------------------------------------
@@ -133,6 +138,7 @@ struct Image {
   double render_seconds = 0.0;  // the passes (setup of textures, lights: setup_seconds)
   double setup_seconds = 0.0;
   uint64_t rays = 0;
+  bool default_light_used = false;  // the scene had no light: Settings::default_light lit it
   // The metadata write_exr stores, the same list as `odraz render`'s: odraz:*
   // (odraz:spp, odraz:seed, odraz:relativeRmseEstimate, ...) and OpenEXR's
   // chromaticities, worldToCamera and worldToNDC.

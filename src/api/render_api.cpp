@@ -63,6 +63,7 @@ scene::LoadOptions load_options(const LoadOptions& o) {
   scene::LoadOptions lo;
   lo.scene_index = o.scene_index;
   lo.allowed_dirs = o.allowed_dirs;
+  lo.light_units = o.light_units == LoadOptions::LightUnits::Raw ? scene::LightUnits::Raw : scene::LightUnits::Photometric;
   return lo;
 }
 
@@ -110,6 +111,7 @@ render::RenderSettings internal_settings(const Settings& s) {
   rs.adaptive = s.adaptive;
   rs.time_budget = s.time_budget;
   rs.target_error = s.target_error;
+  rs.default_light = s.default_light;
   return rs;
 }
 
@@ -202,6 +204,7 @@ Image render(const Scene& scene, const Settings& settings, const ProgressCallbac
     img.render_seconds = r.render_seconds;
     img.setup_seconds = r.setup_seconds;
     img.rays = r.rays;
+    img.default_light_used = r.default_light_used;
     for (auto& [key, value] : render::exr_attributes(s.scene.source_path, rs, r))
       img.attributes.emplace(key, std::visit(
                                       [](const auto& v) -> Attribute {

@@ -23,15 +23,14 @@ image::Attributes exr_attributes(const std::string& scene_path, const RenderSett
   attrs["odraz:maxDepth"] = rs.max_depth;
   attrs["odraz:maxDepthUsed"] = result.max_depth;
   attrs["odraz:rrDepth"] = rs.rr_depth;
-  // An EXR int attribute is 32-bit: a seed beyond it (the library's Settings
-  // take 64 bits; `odraz render --seed` stops at 2^31 - 1) is written as text.
-  if (rs.seed <= uint64_t(std::numeric_limits<int>::max())) attrs["odraz:seed"] = int(rs.seed);
-  else attrs["odraz:seed"] = std::to_string(rs.seed);
+  attrs["odraz:seed"] = int(rs.seed);  // kSeedLimit: 0..2^31-1, an EXR int (validated before rendering)
   attrs["odraz:relativeRmseEstimate"] = float(result.relative_rmse);
   attrs["odraz:transport"] = std::string(rs.spectral || result.features.dispersion ? "spectral" : "rgb");
   attrs["odraz:relativeRmseUpper"] = float(result.upper_relative_rmse);
   attrs["odraz:stoppedBy"] = std::string(to_string(result.stopped));
   attrs["odraz:adaptive"] = rs.adaptive ? 1 : 0;
+  // 1: the scene had no light of any kind and was lit by the default white sky (renderer.h default_light).
+  attrs["odraz:defaultLight"] = result.default_light_used ? 1 : 0;
   if (rs.time_budget > 0.0) attrs["odraz:timeBudgetSeconds"] = float(rs.time_budget);
   if (rs.target_error > 0.0) attrs["odraz:targetError"] = float(rs.target_error);
   // OpenEXR's standard attributes (docs/output.md): the RGB space, and the

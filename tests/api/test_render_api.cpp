@@ -16,6 +16,7 @@
 #include "odraz/render.h"
 #include "render/gltf_test_util.h"
 #include "render/renderer.h"
+#include "scene/gltf_loader.h"
 
 namespace {
 
@@ -108,6 +109,8 @@ TEST(RenderApi, SettingsDefaultsAreTheRenderersDefaults) {
   EXPECT_EQ(p.adaptive, r.adaptive);
   EXPECT_EQ(p.time_budget, r.time_budget);
   EXPECT_EQ(p.target_error, r.target_error);
+  EXPECT_EQ(p.default_light, r.default_light);
+  EXPECT_EQ(int(rd::LoadOptions{}.light_units), int(odraz::scene::LoadOptions{}.light_units));
   EXPECT_EQ(r.integrator, odraz::render::IntegratorKind::Path);
   EXPECT_EQ(p.integrator, rd::Integrator::Path);
   EXPECT_EQ(r.sampler, odraz::render::SamplerKind::Sobol);
@@ -228,7 +231,7 @@ TEST(RenderApi, BadInputGivesAClearInputError) {
   const rd::Scene scene = rd::Scene::from_memory(quad_scene().json());
   rd::Settings s = small_settings();
   s.width = 0;
-  expect_input_error([&] { rd::render(scene, s); }, "image size 0x16");
+  expect_input_error([&] { rd::render(scene, s); }, "width must be within 1..65536, got 0");
   s = small_settings();
   s.camera = 5;
   expect_input_error([&] { rd::render(scene, s); }, "camera");
@@ -287,11 +290,11 @@ TEST(RenderApi, WrittenExrHasThePixelsAndTheAttributes) {
   EXPECT_FLOAT_EQ(std::get<float>(attrs.at("odraz:relativeRmseEstimate")), float(img.relative_rmse));
   EXPECT_FLOAT_EQ(std::get<float>(attrs.at("odraz:targetError")), 0.5f);
 
-  // A 64-bit seed is kept whole (as text: EXR ints are 32-bit).
+  // A seed beyond the renderer's range (0..2^31-1, an EXR int) is refused, naming it.
   s.seed = 0x123456789abcdefULL;
   s.target_error = 0.0;
-  const rd::Image big = rd::render(scene, s);
-  EXPECT_EQ(std::get<std::string>(big.attributes.at("odraz:seed")), std::to_string(0x123456789abcdefULL));
+  expect_input_error([&] { rd::render(scene, s); }, "seed must be within 0..2147483647");
+  s.seed = 11;
 
   // Half pixels: within half precision (relative 2^-11) of the floats.
   rd::write_exr(dir.file("half.exr"), img, true);

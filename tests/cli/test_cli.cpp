@@ -47,6 +47,7 @@ struct SceneSpec {
   std::string camera_name = "main";
   std::string lobe = "ward";        // the sphere's ODRAZ_materials_bsdf lobe
   bool points = false;              // add a mesh with a POINTS primitive
+  bool light = true;                // the point light (false: no light of any kind)
 };
 
 constexpr int kSphereSlices = 16, kSphereStacks = 8;
@@ -76,7 +77,10 @@ std::string scene_json(const SceneSpec& spec = {}) {
   d.add(d.cameras, cam);
   d.add(d.nodes, R"({"name":"floor","mesh":0})");
   d.add(d.nodes, R"({"name":"ball","mesh":1})");
-  d.add(d.nodes, R"({"name":"bulb","translation":[1.5,4,3],"extensions":{"KHR_lights_punctual":{"light":0}}})");
+  if (spec.light)
+    d.add(d.nodes, R"({"name":"bulb","translation":[1.5,4,3],"extensions":{"KHR_lights_punctual":{"light":0}}})");
+  else
+    d.add(d.nodes, R"({"name":"no-bulb"})");
   d.add(d.nodes, R"({"name":"eye","translation":[0,1.2,5.5],"camera":0})");
   std::string nodes = "0,1,2,3";
   if (spec.points) {
@@ -806,3 +810,62 @@ TEST_F(Cli, BsdfPrintsItsParametersAndReadsValuelessOnesAsTrue) {
 }
 
 }  // namespace
+
+// ---- lights: units and the default light --------------------------------------------
+
+double mean_rgb(const odraz::image::FloatImage& img) {
+  double sum = 0.0;
+  const int nc = img.channels();
+  for (size_t i = 0; i < img.pixels.size(); ++i)
+    if (int(i % size_t(nc)) < 3) sum += img.pixels[i];
+  return sum / (double(img.width) * img.height * 3.0);
+}
+
+TEST_F(Cli, LightUnitsRawReadsTheNumberAsWattsPerSteradian) {
+  // The only emitter is the point light: the image is linear in its
+  // intensity, and the same seed gives the same paths, so raw / photometric
+  // = 683 up to float rounding (tolerance 1e-4 relative).
+  const RunResult a = run(small({"render", scene, "-o", dir.file("photometric.exr"), "-q"}));
+  const RunResult b = run(small({"render", scene, "-o", dir.file("raw.exr"), "-q", "--light-units", "raw"}));
+  ASSERT_EQ(a.exit_code, 0) << a.describe();
+  ASSERT_EQ(b.exit_code, 0) << b.describe();
+  const double m_photometric = mean_rgb(odraz::image::read_image(dir.file("photometric.exr")));
+  const double m_raw = mean_rgb(odraz::image::read_image(dir.file("raw.exr")));
+  ASSERT_GT(m_photometric, 0.0);
+  EXPECT_NEAR(m_raw / m_photometric, 683.0, 683.0 * 1e-4);
+  const RunResult bad = run(small({"render", scene, "-o", dir.file("bad.exr"), "--light-units", "lux"}));
+  EXPECT_EQ(bad.exit_code, 2) << bad.describe();
+  EXPECT_NE(bad.err.find("--light-units"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir.file("bad.exr")));
+}
+
+TEST_F(Cli, ASceneWithNoLightIsLitByTheDefaultSkyAndSaysSo) {
+  SceneSpec dark;
+  dark.light = false;
+  const std::string unlit = write_scene("unlit.gltf", dark);
+  const RunResult r = run(small({"render", unlit, "-o", dir.file("lit.exr")}));
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_NE(r.err.find("no light of any kind"), std::string::npos) << r.err;
+  odraz::image::Attributes a;
+  const auto lit = odraz::image::read_image(dir.file("lit.exr"), &a);
+  ASSERT_NE(attr<int>(a, "odraz:defaultLight"), nullptr);
+  EXPECT_EQ(*attr<int>(a, "odraz:defaultLight"), 1);
+  EXPECT_GT(mean_rgb(lit), 0.05);
+
+  // --no-default-light: black, and nothing said about a default light.
+  const RunResult d = run(small({"render", unlit, "-o", dir.file("dark.exr"), "--no-default-light"}));
+  ASSERT_EQ(d.exit_code, 0) << d.describe();
+  EXPECT_EQ(d.err.find("no light of any kind"), std::string::npos) << d.err;
+  odraz::image::Attributes b;
+  const auto dark_img = odraz::image::read_image(dir.file("dark.exr"), &b);
+  EXPECT_EQ(*attr<int>(b, "odraz:defaultLight"), 0);
+  EXPECT_EQ(mean_rgb(dark_img), 0.0);
+
+  // A lit scene keeps its own light.
+  const RunResult l = run(small({"render", scene, "-o", dir.file("own.exr")}));
+  ASSERT_EQ(l.exit_code, 0) << l.describe();
+  EXPECT_EQ(l.err.find("no light of any kind"), std::string::npos) << l.err;
+  odraz::image::Attributes c;
+  odraz::image::read_image(dir.file("own.exr"), &c);
+  EXPECT_EQ(*attr<int>(c, "odraz:defaultLight"), 0);
+}
