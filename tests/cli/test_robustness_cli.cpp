@@ -48,9 +48,12 @@ std::set<std::string> entries(const fs::path& dir) {
 
 // The render every test uses: 12 x 12, one thread (deterministic either way,
 // but one thread makes the passes long enough to interrupt).
-std::vector<std::string> box_args(const std::string& out, int spp, std::vector<std::string> more = {}) {
+// Options are given once each (a repeated one is refused): `seed` replaces the default seed 3.
+std::vector<std::string> box_args(const std::string& out, int spp, std::vector<std::string> more = {},
+                                  int seed = 3) {
   std::vector<std::string> a = {"render", kBox, "-o", out, "--width", "12", "--height", "12", "--spp",
-                                std::to_string(spp), "--seed", "3", "--threads", "1", "--max-depth", "6", "--quiet"};
+                                std::to_string(spp), "--seed", std::to_string(seed), "--threads", "1",
+                                "--max-depth", "6", "--quiet"};
   a.insert(a.end(), more.begin(), more.end());
   return a;
 }
@@ -137,7 +140,7 @@ TEST_F(Robust, RenderKilledWithCheckpointsResumesToTheUninterruptedImageBitwise)
   EXPECT_FALSE(fs::exists(out)) << "a killed render wrote its output";
 
   // Resuming with other settings is refused, naming the difference.
-  const RunResult bad = run(box_args(out, kSpp, {"--resume", "--seed", "4"}));
+  const RunResult bad = run(box_args(out, kSpp, {"--resume"}, 4));
   EXPECT_EQ(bad.exit_code, 2) << bad.describe();
   EXPECT_NE(bad.err.find("seed=3, now seed=4"), std::string::npos) << bad.describe();
 
