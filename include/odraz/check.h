@@ -192,33 +192,67 @@ ChiSquareResult chi_square(const L& lobe, Vec3 wo, const ChiSquareOptions& opt =
   res.sampled_fraction = double(non_delta) / opt.samples;
 
   // Expected counts: composite Simpson over (cos theta, phi) in each bin; in
-  // these coordinates d(omega) = d(cos theta) d(phi).
-  const int m = std::max(2, opt.integration_steps + (opt.integration_steps & 1));
+  // these coordinates d(omega) = d(cos theta) d(phi). Guard: a narrow peak
+  // (a rough dielectric's transmission at normal incidence sits at the pole,
+  // within a sliver of cos theta) is under-resolved by a fixed rule, so each
+  // bin is refined (the step count doubled, up to 32x) until two successive
+  // rules agree to a twentieth of the bin's count deviation (below).
+  const int m0 = std::max(2, opt.integration_steps + (opt.integration_steps & 1));
   const double dz_bin = 2.0 / nz, dp_bin = 2.0 * M_PI / np;
+  // The two polar rings integrate in t with z = -+(1 - t^2), dz = 2 t dt: a
+  // peak at a pole (a lobe about the normal) is squeezed quadratically in z
+  // (z ~ 1 - theta^2 / 2) but is smooth in t ~ theta / sqrt(2).
+  auto bin_integral = [&](int iz, int ip, int m) {
+    const double p0 = ip * dp_bin;
+    const double hp = dp_bin / m;
+    const bool south = iz == 0, north = iz == nz - 1 && nz > 1;
+    const double t_max = std::sqrt(dz_bin);
+    const double h = (south || north) ? t_max / m : dz_bin / m;
+    double acc = 0.0;
+    for (int a = 0; a <= m; ++a) {
+      const double wa = (a == 0 || a == m) ? 1.0 : (a % 2 ? 4.0 : 2.0);
+      // Integer numerator: bin edges (cos theta = 0 above all) are hit
+      // exactly; the two end nodes are then nudged into the bin by 1e-4 of
+      // a step, so a pdf that jumps at the horizon is sampled on the bin's
+      // own side (the nudge changes the integral by O(1e-4 h f')).
+      const double nudge = a == 0 ? 1e-4 : (a == m ? -1e-4 : 0.0);
+      double z, jacobian = 1.0;
+      if (south || north) {
+        const double t = (a + nudge) * h;
+        z = south ? -1.0 + t * t : 1.0 - t * t;
+        jacobian = 2.0 * t;
+      } else {
+        const long k = long(iz) * m + a, kk = long(nz) * m;
+        z = (double(2 * k - kk) + 2.0 * nudge) / double(kk);
+      }
+      const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+      double row = 0.0;
+      for (int b = 0; b <= m; ++b) {
+        const double wb = (b == 0 || b == m) ? 1.0 : (b % 2 ? 4.0 : 2.0);
+        const double phi = p0 + b * hp;
+        const Vec3 wi(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
+        row += wb * pdf_with(lobe, opt.strategy, wo, wi, opt.mode);
+      }
+      acc += wa * jacobian * row;
+    }
+    return acc * h * hp / 9.0;
+  };
+  // Tolerance in expected counts: 0.05 sqrt(max(E, 1)), a twentieth of the
+  // count's own standard deviation, so a bin's integration error moves its
+  // chi-square term by about a tenth of its spread at most.
+  const double n = double(std::max(opt.samples, 1));
+  auto within = [&](double fine, double coarse) {
+    return std::abs(fine - coarse) * n <= 0.05 * std::sqrt(std::max(fine * n, 1.0));
+  };
   double total = 0.0;
   for (int iz = 0; iz < nz; ++iz) {
     for (int ip = 0; ip < np; ++ip) {
-      const double p0 = ip * dp_bin;
-      const double hz = dz_bin / m, hp = dp_bin / m;
-      double acc = 0.0;
-      for (int a = 0; a <= m; ++a) {
-        const double wa = (a == 0 || a == m) ? 1.0 : (a % 2 ? 4.0 : 2.0);
-        // Integer numerator: bin edges (cos theta = 0 above all) are hit
-        // exactly; the two end nodes are then nudged into the bin by 1e-4 of
-        // a step, so a pdf that jumps at the horizon is sampled on the bin's
-        // own side (the nudge changes the integral by O(1e-4 h f')).
-        const int k = iz * m + a, kk = nz * m;
-        const double nudge = a == 0 ? 1e-4 : (a == m ? -1e-4 : 0.0);
-        const double z = (double(2 * k - kk) + 2.0 * nudge) / kk;
-        const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-        for (int b = 0; b <= m; ++b) {
-          const double wb = (b == 0 || b == m) ? 1.0 : (b % 2 ? 4.0 : 2.0);
-          const double phi = p0 + b * hp;
-          const Vec3 wi(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
-          acc += wa * wb * pdf_with(lobe, opt.strategy, wo, wi, opt.mode);
-        }
+      double integral = bin_integral(iz, ip, m0);
+      double coarse = m0 >= 4 && (m0 / 2) % 2 == 0 ? bin_integral(iz, ip, m0 / 2) : integral;
+      for (int m = 2 * m0; m <= 32 * m0 && !within(integral, coarse); m *= 2) {
+        coarse = integral;
+        integral = bin_integral(iz, ip, m);
       }
-      const double integral = acc * hz * hp / 9.0;
       expected[iz * np + ip] = integral * opt.samples;
       total += integral;
     }

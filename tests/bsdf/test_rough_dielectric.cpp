@@ -254,6 +254,24 @@ TEST(RoughDielectric, ChiSquare) {
   for (const auto& [rd, wo] : cases) expect_chi2_fine(rd, wo, int(cases.size()), std::abs(wo.z) > 0.99f ? 64 : 32);
 }
 
+// The chi-square's default integration (8 Simpson steps per bin, as `odraz
+// bsdf --check` runs it) resolves a narrow refraction lobe at the pole: the
+// polar rings integrate in t = sqrt(1 - |cos theta|), and bins refine until
+// two rules agree. Before that, alpha 0.1 at normal incidence integrated the
+// pdf to several times 1 and the check failed. The pdf integrates to 1 over
+// the sphere as far as sample() returns directions (sampled_fraction; tolerance 2e-3).
+TEST(RoughDielectric, ChiSquareDefaultIntegrationResolvesTheRefractionPeakAtThePole) {
+  for (float alpha : {0.05f, 0.1f, 0.3f}) {
+    const auto rd = make_rd(MicrofacetDistribution::ggx(alpha), 1.5f);
+    check::ChiSquareOptions opt;
+    opt.samples = 200000;
+    opt.tests = 3;
+    const auto r = check::chi_square(rd, check::direction_at_theta_deg(0.0f, 0.3f), opt);
+    EXPECT_NEAR(r.pdf_integral, r.sampled_fraction, 2e-3) << "alpha " << alpha;
+    EXPECT_TRUE(r.pass) << "alpha " << alpha << ": p = " << r.p_value << " " << r.message;
+  }
+}
+
 // |eta - 1| < 1e-5 is an invisible interface: a pass-through delta with
 // weight 1 in both modes and sample.eta = 1.
 TEST(RoughDielectric, IndexMatchedIsPassThrough) {
