@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(ODRAZ_BUILD_RENDERER "Build the renderer (needs Embree, OpenImageIO, tinygltf, TBB)" ON)
 option(ODRAZ_BUILD_TESTS "Build the test suite" ON)
+option(ODRAZ_BUILD_HEAVY_TESTS "Build the heavy sweeps (tests/*/heavy_*.cpp, label heavy)" ON)
 option(ODRAZ_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(ODRAZ_FUZZ "Build only the libFuzzer target of the glTF loader (clang; see fuzz/README.md)" OFF)
 

@@ -2,10 +2,17 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per test file, so each area builds and fails on its own.
-# Tests labelled "heavy" are left out of the default run (ctest -LE heavy is
-# what the README's test command runs; see scripts/test).
+# Files named heavy_*.cpp hold the long sweeps: their tests are labelled
+# "heavy" and left out of the default run (ctest -LE heavy is what the
+# README's test command runs; ./scripts/test --heavy runs them). The sanitize
+# preset, which only runs the default suite, does not build them
+# (ODRAZ_BUILD_HEAVY_TESTS OFF).
 function(odraz_add_test_dir dir label)
   file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  if(ODRAZ_BUILD_HEAVY_TESTS)
+    file(GLOB _heavy CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/heavy_*.cpp)
+    list(APPEND _sources ${_heavy})
+  endif()
   foreach(_src ${_sources})
     get_filename_component(_name ${_src} NAME_WE)
     set(_target ${dir}_${_name})
@@ -15,7 +22,13 @@ function(odraz_add_test_dir dir label)
     target_compile_definitions(${_target} PRIVATE
       ODRAZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       ODRAZ_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60)
+    if(_name MATCHES "^heavy_")
+      # A heavy file is one CTest test (its sweeps run in one process).
+      add_test(NAME ${dir}.${_name} COMMAND ${_target})
+      set_tests_properties(${dir}.${_name} PROPERTIES LABELS "${label};heavy" TIMEOUT 3600)
+    else()
+      gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60)
+    endif()
   endforeach()
 endfunction()
 

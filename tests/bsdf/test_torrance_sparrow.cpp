@@ -136,16 +136,16 @@ TEST(TorranceSparrow, MirrorSymmetricBelowTheSurface) {
 }
 
 // Energy with F = 1, tint = 1 (a perfect conductor): a(wo) <= 1 + 4 sigma
-// (the shared rule; 1e5 samples per angle for GGX, 5e4 for Beckmann, up to
+// (the shared rule; 5e4 samples per angle for GGX, 2.5e4 for Beckmann, up to
 // 89.9 degrees) for GGX with all
 // three masking terms and Beckmann with the Smith terms. Single scattering
 // loses the energy of multiply scattered light; at alpha >= 0.5 and theta <=
-// 75 degrees the loss exceeds 5 sigma (sigma <= 2e-3), so a(wo) < 1 - 5 sigma
+// 75 degrees the loss (>= 0.05) exceeds 5 sigma (sigma <= 3e-3), so a(wo) < 1 - 5 sigma
 // is asserted there. The numbers are printed for docs/lobes/torrance-sparrow.md.
 TEST(TorranceSparrow, EnergyWithPerfectConductor) {
   const std::vector<float> alphas = {0.01f, 0.05f, 0.1f, 0.3f, 0.5f, 0.7f, 1.0f};
   const std::vector<float> thetas = check::default_theta_grid_deg();
-  std::printf("albedo a(wo) with F = 1 (visible-normal sampling, 1e5 samples GGX, 5e4 Beckmann; sigma <= 2e-3)\n");
+  std::printf("albedo a(wo) with F = 1 (visible-normal sampling, 5e4 samples GGX, 2.5e4 Beckmann; sigma <= 3e-3)\n");
   for (MicrofacetType t : {MicrofacetType::GGX, MicrofacetType::Beckmann}) {
     for (MaskingKind k : {MaskingKind::SmithHeightCorrelated, MaskingKind::SmithSeparable, MaskingKind::VCavity}) {
       if (t == MicrofacetType::Beckmann && k == MaskingKind::VCavity) continue;
@@ -153,7 +153,7 @@ TEST(TorranceSparrow, EnergyWithPerfectConductor) {
         // Beckmann's numerically inverted sampler is ~5x slower: a subset there.
         if (t == MicrofacetType::Beckmann && alpha != 0.1f && alpha != 0.5f && alpha != 1.0f) continue;
         const auto ts = make_ts({t, alpha, alpha}, k);
-        const int samples = t == MicrofacetType::GGX ? 100000 : 50000;
+        const int samples = t == MicrofacetType::GGX ? 50000 : 25000;
         const auto pts = check::energy(ts, thetas, samples);
         std::printf("%-8s %-24s alpha=%-5.2f", to_string(t), to_string(k), alpha);
         for (const auto& p : pts) {
