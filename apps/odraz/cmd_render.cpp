@@ -80,6 +80,7 @@ int cmd_render(int argc, char** argv) {
   std::string scene_path, out_path, preview, camera, integrator, sampler, filter, kernel, env, sky, aov, allow_dir,
       light_units;
   bool no_default_light = false;
+  bool no_texture_filtering = false;
   int spp = 64, width = 512, height = 512;
   render::RenderSettings rs;
   int scene_index = -1;
@@ -131,6 +132,8 @@ int cmd_render(int argc, char** argv) {
          "photometric");
   c.flag("--no-default-light", &no_default_light,
          "a scene with no light of any kind stays dark (default: it is\nlit by a uniform white sky of radiance 1)");
+  c.flag("--no-texture-filtering", &no_texture_filtering,
+         "textures read at level 0 only (default: over each point's\npixel footprint on mip pyramids, as minFilter says)");
   c.text("--aov", &aov, "LIST", "extra EXR channels, comma-separated: albedo,normal,depth,variance", "none");
   c.flag("--half", &half, "write half-float pixels (default float)");
   c.flag("--spectral", &spectral,
@@ -226,6 +229,7 @@ int cmd_render(int argc, char** argv) {
     lo.light_units = *u;
   }
   rs.default_light = !no_default_light;
+  rs.texture_filtering = !no_texture_filtering;
   if (!allow_dir.empty()) {
     const std::string* v = &allow_dir;
     size_t pos = 0;

@@ -100,6 +100,7 @@ struct Settings {
   double time_budget = 0.0;  // seconds, whole passes; 0: none
   double target_error = 0.0; // stop when the relative RMSE's upper bound is <= this; 0: none
   bool default_light = true; // a scene with no light of any kind is lit by a uniform white sky of 1
+  bool texture_filtering = true; // textures over the pixel footprint on mip pyramids; false: level 0 only
 };
 
 // ---- results ----------------------------------------------------------------

@@ -112,6 +112,7 @@ render::RenderSettings internal_settings(const Settings& s) {
   rs.time_budget = s.time_budget;
   rs.target_error = s.target_error;
   rs.default_light = s.default_light;
+  rs.texture_filtering = s.texture_filtering;
   return rs;
 }
 

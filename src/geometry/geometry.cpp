@@ -775,11 +775,36 @@ SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangen
     }
   }
 
+  // uv and its gradients. With world edges e1 = w1 - w0, e2 = w2 - w0 and uv
+  // differences d1, d2, the gradient g of u lies in span(e1, e2) with
+  // dot(g, e1) = d1.u and dot(g, e2) = d2.u: g = a e1 + b e2 where
+  // [e1.e1 e1.e2; e1.e2 e2.e2] (a, b) = (d1.u, d2.u) (the same for v).
+  // Guard: a Gram determinant below 1e-12 of its scale (a sliver) or a
+  // non-finite result leaves the gradients zero.
+  glm::dvec3 e1(0.0), e2(0.0);
+  double gram_det = 0.0, g11 = 0.0, g12 = 0.0, g22 = 0.0;
+  bool edges = false;
   for (int k = 0; k < 2; ++k) {
     const auto& tc = prim.texcoords[k];
     if (tc.size() == nv) {
       const glm::dvec2 uv = b0 * glm::dvec2(tc[i0]) + b1 * glm::dvec2(tc[i1]) + b2 * glm::dvec2(tc[i2]);
       sp.uv[k] = Vec2(uv);
+      if (!edges) {
+        e1 = inst.linear * (p1 - p0);
+        e2 = inst.linear * (p2 - p0);
+        g11 = glm::dot(e1, e1), g12 = glm::dot(e1, e2), g22 = glm::dot(e2, e2);
+        gram_det = g11 * g22 - g12 * g12;
+        edges = true;
+      }
+      if (!(gram_det > 1e-12 * g11 * g22) || !std::isfinite(gram_det)) continue;
+      const glm::dvec2 d1 = glm::dvec2(tc[i1]) - glm::dvec2(tc[i0]);
+      const glm::dvec2 d2 = glm::dvec2(tc[i2]) - glm::dvec2(tc[i0]);
+      for (int c = 0; c < 2; ++c) {
+        const double a = (g22 * d1[c] - g12 * d2[c]) / gram_det;
+        const double b = (g11 * d2[c] - g12 * d1[c]) / gram_det;
+        const Vec3 g(a * e1 + b * e2);
+        if (std::isfinite(g.x) && std::isfinite(g.y) && std::isfinite(g.z)) sp.grad_uv[k][c] = g;
+      }
     }
   }
   sp.material = prim.material;

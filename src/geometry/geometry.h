@@ -49,6 +49,14 @@ struct SurfacePoint {
   // w == 0: none available.
   Vec4 tangent{0.0f};
   Vec2 uv[2]{};
+  // Texture-space derivatives for filtered lookups: grad_uv[k][0] and
+  // grad_uv[k][1] are the world-space gradients of u and v of TEXCOORD_k
+  // along the triangle's plane (du = dot(grad_uv[k][0], dp) for dp in the
+  // plane); zero without that set or on a triangle degenerate in uv or space.
+  Vec3 grad_uv[2][2]{};
+  // World-space width of the ray cone at this point, stretched by the
+  // incidence (render::trace_path sets it; 0: lookups read level 0).
+  float footprint = 0.0f;
   float area = 0.0f;                        // triangle area in world units
   int material = -1;
   bool front_face = true;                   // ray arrived on the side the geometric normal faces

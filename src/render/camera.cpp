@@ -117,4 +117,11 @@ geometry::Ray CameraModel::generate(Vec2 film) const {
   return ray;
 }
 
+PixelCone CameraModel::pixel_cone() const {
+  const float per_pixel = 2.0f * half_h_ / std::max(height_, 1.0f);
+  if (!std::isfinite(per_pixel) || !(per_pixel > 0.0f)) return {};  // Guard: a degenerate camera does not filter
+  if (type_ == scene::Camera::Type::Perspective) return {0.0f, per_pixel};
+  return {per_pixel, 0.0f};
+}
+
 }  // namespace odraz::render

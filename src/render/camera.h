@@ -35,6 +35,10 @@ Vec2 filter_sample(PixelFilter filter, Vec2 u);
 // Inverse error function (single precision, max error ~4e-7 on (-1, 1)).
 float erf_inv(float x);
 
+struct PixelCone {
+  float width0 = 0.0f, spread = 0.0f;
+};
+
 class CameraModel {
  public:
   CameraModel(const scene::Camera& camera, int width, int height);
@@ -42,6 +46,11 @@ class CameraModel {
   geometry::Ray generate(Vec2 film) const;
   // Unit view axis in world space (for z-depth = t * dot(dir, forward)).
   Vec3 forward() const { return forward_; }
+  // The cone of one pixel's rays, for texture filtering: width0 + spread * t
+  // across at distance t. Perspective: spread = 2 tan(yfov/2) / height (a
+  // pixel's angle at the image centre), width0 = 0; orthographic: width0 =
+  // 2 ymag / height, spread = 0. (A camera node's scale is ignored.)
+  PixelCone pixel_cone() const;
 
   // OpenEXR's camera conventions, for its standard attributes (column-vector
   // matrices here; image::Matrix44 stores them in Imath's row-vector form):

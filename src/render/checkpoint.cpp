@@ -32,6 +32,7 @@ std::string checkpoint_key(const RenderSettings& s, const std::string& scene_fin
     << "rr_depth=" << s.rr_depth << "\n"
     << "camera=" << s.camera << "\n"
     << "default_light=" << (s.default_light ? 1 : 0) << "\n"
+    << "texture_filtering=" << (s.texture_filtering ? 1 : 0) << "\n"
     << "aovs=";
   for (size_t i = 0; i < s.aovs.size(); ++i) k << (i ? "," : "") << to_string(s.aovs[i]);
   k << "\n";

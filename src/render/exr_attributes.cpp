@@ -31,6 +31,8 @@ image::Attributes exr_attributes(const std::string& scene_path, const RenderSett
   attrs["odraz:adaptive"] = rs.adaptive ? 1 : 0;
   // 1: the scene had no light of any kind and was lit by the default white sky (renderer.h default_light).
   attrs["odraz:defaultLight"] = result.default_light_used ? 1 : 0;
+  // 1: textures read over the pixel cone's footprint on mip pyramids; 0: level 0 only (renderer.h texture_filtering).
+  attrs["odraz:textureFiltering"] = rs.texture_filtering ? 1 : 0;
   if (rs.time_budget > 0.0) attrs["odraz:timeBudgetSeconds"] = float(rs.time_budget);
   if (rs.target_error > 0.0) attrs["odraz:targetError"] = float(rs.target_error);
   // OpenEXR's standard attributes (docs/output.md): the RGB space, and the

@@ -259,6 +259,10 @@ struct TraceContext {
   bool tangents = true;  // some material reads the tangent frame (else surface points skip vertex tangents)
   Strategy strategy = Strategy::Mis;
   float clamp = 0.0f;  // > 0: every camera sample's radiance is clamped to this per channel (biased)
+  // The camera's pixel cone for texture filtering (CameraModel::pixel_cone):
+  // its width at path length s is cone_width0 + cone_spread * s. Both 0:
+  // textures read level 0.
+  float cone_width0 = 0.0f, cone_spread = 0.0f;
 };
 
 struct PathStats {
@@ -328,6 +332,7 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
   bool in_medium = false;
   Spectrum sigma(0.0f);
   int alpha_skips = 0;
+  [[maybe_unused]] float path_length = 0.0f;  // from the camera to this hit, along the path (texture footprints)
   for (int depth = 0;;) {
     geometry::Hit hit;
     ++stats.rays;
@@ -357,8 +362,23 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
       }
       break;
     }
-    const geometry::SurfacePoint sp = geo.surface_point(ray, hit, !F::lambert_only && ctx.tangents);
+    geometry::SurfacePoint sp = geo.surface_point(ray, hit, !F::lambert_only && ctx.tangents);
     const Vec3 wo = -ray.direction;
+    if constexpr (F::has_textures) {
+      // Texture footprint: the pixel cone's width here (the camera's cone
+      // carried along the path length: an approximation of ray differentials
+      // that ignores the curvature of what it met), stretched by
+      // 1 / sqrt|cos| so that the disc of that width covers the area of the
+      // cone's elliptical cut through the surface. Guard: |cos| >= 1e-4.
+      const float dir_len = glm::length(ray.direction);
+      path_length += hit.t * dir_len;
+      if (ctx.cone_width0 > 0.0f || ctx.cone_spread > 0.0f) {
+        const float cos_i = std::abs(glm::dot(ray.direction, sp.geometric_normal)) / std::max(dir_len, 1e-30f);
+        const float w = ctx.cone_width0 + ctx.cone_spread * path_length;
+        sp.footprint = w / std::sqrt(std::max(cos_i, 1e-4f));
+        if (!std::isfinite(sp.footprint)) sp.footprint = 0.0f;
+      }
+    }
 
     if constexpr (F::has_alpha) {
       if (ctx.alpha && mats.info(sp.material).alpha_tested) {

@@ -25,16 +25,32 @@ EnvironmentMap::EnvironmentMap(int width, int height, std::vector<Spectrum> texe
     texels_.clear();
     return;
   }
-  // Importance: luminance x sin(theta) at the row centre (the solid angle of
-  // a texel is proportional to sin theta).
+  // Importance: the integral over each texel of the bilinear luminance that
+  // radiance() returns, times sin(theta) at the row centre (the solid angle
+  // of a texel is proportional to sin theta). Over texel i's extent the
+  // linear interpolation between centres integrates to (g[i-1] + 6 g[i] +
+  // g[i+1]) / 8 in each axis (u wraps, v clamps at the poles), so the weight
+  // of a texel is the 3 x 3 tensor (1, 6, 1) x (1, 6, 1) / 64 of its
+  // neighbours: positive wherever radiance() can be, as sampling requires.
+  std::vector<double> lum(texels_.size());
+  for (size_t i = 0; i < texels_.size(); ++i) lum[i] = std::max(0.0, double(luminance(texels_[i])));
   std::vector<double> f(texels_.size());
   DVec3 sum(0.0);
   double wsum = 0.0;
+  constexpr double kTap[3] = {1.0 / 8.0, 6.0 / 8.0, 1.0 / 8.0};
   for (int y = 0; y < height_; ++y) {
     const double sin_t = std::sin(kPi * (double(y) + 0.5) / double(height_));
     for (int x = 0; x < width_; ++x) {
+      double g = 0.0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int yy = std::clamp(y + dy, 0, height_ - 1);
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = (x + dx + width_) % width_;
+          g += kTap[dy + 1] * kTap[dx + 1] * lum[size_t(yy) * size_t(width_) + size_t(xx)];
+        }
+      }
+      f[size_t(y) * size_t(width_) + size_t(x)] = g * sin_t;
       const Spectrum& t = texels_[size_t(y) * size_t(width_) + size_t(x)];
-      f[size_t(y) * size_t(width_) + size_t(x)] = std::max(0.0, double(luminance(t))) * sin_t;
       sum += DVec3(t) * sin_t;
       wsum += sin_t;
     }
@@ -61,10 +77,17 @@ Vec3 EnvironmentMap::uv_to_direction(Vec2 uv) {
 
 Spectrum EnvironmentMap::radiance(Vec3 world_dir) const {
   if (width_ == 0) return Spectrum(0.0f);
+  // Bilinear between the four nearest texel centres ((i + 0.5) / W, (j +
+  // 0.5) / H): u wraps around, v clamps at the poles' rows.
   const Vec2 uv = direction_to_uv(to_map(world_dir));
-  const int x = std::clamp(int(uv.x * float(width_)), 0, width_ - 1);
-  const int y = std::clamp(int(uv.y * float(height_)), 0, height_ - 1);
-  return texels_[size_t(y) * size_t(width_) + size_t(x)] * scale_;
+  const float fx = uv.x * float(width_) - 0.5f, fy = uv.y * float(height_) - 0.5f;
+  const float x0f = std::floor(fx), y0f = std::floor(fy);
+  const float tx = fx - x0f, ty = fy - y0f;
+  const int x0 = ((int(x0f) % width_) + width_) % width_, x1 = (x0 + 1) % width_;
+  const int y0 = std::clamp(int(y0f), 0, height_ - 1), y1 = std::clamp(int(y0f) + 1, 0, height_ - 1);
+  auto t = [&](int x, int y) { return texels_[size_t(y) * size_t(width_) + size_t(x)]; };
+  const Spectrum L = (1.0f - ty) * ((1.0f - tx) * t(x0, y0) + tx * t(x1, y0)) + ty * ((1.0f - tx) * t(x0, y1) + tx * t(x1, y1));
+  return L * scale_;
 }
 
 Vec3 EnvironmentMap::sample(Vec2 u, float* pdf_out) const {

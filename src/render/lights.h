@@ -32,9 +32,10 @@
 // image looks along +z, u = 0.25 along +x, u = 0.75 along -x, the left/right
 // edge along -z, the top row is +y. rotation_deg turns the map about +y:
 // d_world = R_y(rotation) d_map (positive angles turn +z towards +x).
-// Radiance is the nearest texel (piecewise constant), so the importance
-// sampling density, a 2D piecewise-constant distribution of luminance x
-// sin(theta) over the texels, matches it exactly:
+// Radiance is bilinear between texel centres (u wraps, v clamps). The
+// importance sampling density is a 2D piecewise-constant distribution over
+// the texels of the integral of that bilinear luminance over each texel
+// times sin(theta) (lights.cpp), positive wherever the radiance is:
 //   p(d) = p(u, v) / (2 pi^2 sin theta).
 #pragma once
 

@@ -395,6 +395,8 @@ float Materials::opacity(const geometry::SurfacePoint& sp) const {
   const Entry& e = entry(sp.material);
   if (!e.info.alpha_tested) return 1.0f;
   float a = e.m.alpha;
+  // Level 0 (unfiltered), as shadow rays see it: a filtered coverage would
+  // differ between a path and the shadow rays that test the same point.
   if (e.m.base_color_texture.valid()) a *= textures_.lookup(e.m.base_color_texture, sp.uv, true).a;
   if (e.m.alpha_mode == scene::AlphaMode::Mask) return a >= e.m.alpha_cutoff ? 1.0f : 0.0f;
   return clamp01(a);
@@ -405,6 +407,8 @@ Spectrum Materials::emitted(const geometry::SurfacePoint& sp, Vec3 wo) const {
   if (!e.info.emissive) return Spectrum(0.0f);
   // Front face only (the side the geometric normal faces) unless double-sided.
   if (!e.info.double_sided && !(glm::dot(wo, sp.geometric_normal) > 0.0f)) return Spectrum(0.0f);
+  // Unfiltered (level 0), as light sampling evaluates it at its points: MIS
+  // weighs two estimates of the same emission.
   return emission(sp.material, sp.uv);
 }
 
@@ -457,7 +461,7 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   Vec3 tangent_dir(0.0f);
   float alpha_x = 0.0f, alpha_y = 0.0f;
   const float roughness = clamp01(m.roughness * (m.metallic_roughness_texture.valid()
-                                                     ? textures_.lookup(m.metallic_roughness_texture, sp.uv, false).g
+                                                     ? textures_.lookup(m.metallic_roughness_texture, sp, false).g
                                                      : 1.0f));
   const float alpha = roughness_to_alpha(roughness);
   alpha_x = alpha_y = alpha;
@@ -471,7 +475,7 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
     if (m.normal_texture.valid()) {
       // Tangent-space normal map: n_ts = (2 c - 1) (scale, scale, 1),
       // n = normalize(T n_ts.x + B n_ts.y + N n_ts.z).
-      const glm::vec4 c = textures_.lookup(m.normal_texture, sp.uv, false);
+      const glm::vec4 c = textures_.lookup(m.normal_texture, sp, false);
       const Vec3 nts((2.0f * c.r - 1.0f) * m.normal_texture.scale, (2.0f * c.g - 1.0f) * m.normal_texture.scale,
                      2.0f * c.b - 1.0f);
       ns = safe_normalize(t * nts.x + b * nts.y + n * nts.z, n);
@@ -484,7 +488,7 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
       Vec2 dir(1.0f, 0.0f);
       float strength = m.anisotropy_strength;
       if (m.anisotropy_texture.valid()) {
-        const glm::vec4 c = textures_.lookup(m.anisotropy_texture, sp.uv, false);
+        const glm::vec4 c = textures_.lookup(m.anisotropy_texture, sp, false);
         const Vec2 d(2.0f * c.r - 1.0f, 2.0f * c.g - 1.0f);
         if (glm::dot(d, d) > 1e-12f) dir = glm::normalize(d);
         strength *= c.b;
@@ -525,20 +529,20 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
 
   // ---- glTF core ----
   Spectrum base = m.base_color;
-  if (m.base_color_texture.valid()) base *= rgb(textures_.lookup(m.base_color_texture, sp.uv, true));
+  if (m.base_color_texture.valid()) base *= rgb(textures_.lookup(m.base_color_texture, sp, true));
   base = clamp01(base);
   float metallic = m.metallic;
-  if (m.metallic_roughness_texture.valid()) metallic *= textures_.lookup(m.metallic_roughness_texture, sp.uv, false).b;
+  if (m.metallic_roughness_texture.valid()) metallic *= textures_.lookup(m.metallic_roughness_texture, sp, false).b;
   metallic = clamp01(metallic);
   float transmission = m.transmission;
   if (transmission > 0.0f && m.transmission_texture.valid())
-    transmission *= textures_.lookup(m.transmission_texture, sp.uv, false).r;
+    transmission *= textures_.lookup(m.transmission_texture, sp, false).r;
   transmission = clamp01(transmission);
   float specular = m.specular;
-  if (m.specular_texture.valid()) specular *= textures_.lookup(m.specular_texture, sp.uv, false).a;
+  if (m.specular_texture.valid()) specular *= textures_.lookup(m.specular_texture, sp, false).a;
   specular = clamp01(specular);
   Spectrum specular_color = m.specular_color;
-  if (m.specular_color_texture.valid()) specular_color *= rgb(textures_.lookup(m.specular_color_texture, sp.uv, true));
+  if (m.specular_color_texture.valid()) specular_color *= rgb(textures_.lookup(m.specular_color_texture, sp, true));
   // Guard: NaN or negative colour reads as 0 (any positive value is allowed).
   for (int c = 0; c < 3; ++c) specular_color[c] = specular_color[c] > 0.0f ? specular_color[c] : 0.0f;
   // Guard: a negative or NaN ior falls back to glTF's default 1.5 (0 is legal: F0 = 1).

@@ -202,6 +202,11 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   ctx.rr_depth = settings.rr_depth;
   ctx.strategy = settings.strategy;
   ctx.clamp = settings.clamp;
+  if (settings.texture_filtering) {
+    const PixelCone cone = camera.pixel_cone();
+    ctx.cone_width0 = cone.width0;
+    ctx.cone_spread = cone.spread;
+  }
   // The eye decides whether a convex body is seen from outside; an
   // orthographic camera's rays start on a plane, so it is not passed.
   const Vec3 eye(cam.camera_to_world[3]);

@@ -148,6 +148,12 @@ struct RenderSettings {
   // RenderResult::default_light_used says so. false: such a scene renders
   // black.
   bool default_light = true;
+  // Textures are read over each shading point's footprint: the camera's
+  // pixel cone carried along the path, on each image's mip pyramid
+  // (render/texture.h). false: every lookup reads level 0 (bilinear or
+  // nearest, as the sampler's magFilter says), the point-sampled estimate
+  // that a box-filtered reference converges to without blur.
+  bool texture_filtering = true;
 };
 
 inline constexpr int kMinTargetSamples = 8;
@@ -197,17 +203,9 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
                     const ProgressCallback& progress = {}, const std::atomic<bool>* stop = nullptr);
 
 // The odraz:* metadata of a rendered EXR (exr_attributes.cpp), the one list
-// written by `odraz render` and by the library (odraz/render.h write_exr):
+// written by `odraz render` and by the library (odraz/render.h write_exr),
 // for a render of `scene_path` (the file as named, or an in-memory scene's
-// name) with `settings` that gave `result`:
-//   odraz:version, odraz:scene, odraz:camera, odraz:spp (taken),
-//   odraz:sppRequested, odraz:partial (0/1), odraz:renderTimeSeconds,
-//   odraz:integrator, odraz:sampler, odraz:filter, odraz:kernel,
-//   odraz:maxDepth, odraz:maxDepthUsed, odraz:rrDepth, odraz:seed (int; text
-//   for a seed beyond 2^31 - 1),
-//   odraz:relativeRmseEstimate, odraz:relativeRmseUpper, odraz:transport
-//   (rgb | spectral), odraz:stoppedBy, odraz:adaptive (0/1), and
-//   odraz:timeBudgetSeconds / odraz:targetError when those budgets were set.
+// name) with `settings` that gave `result`; docs/output.md lists them.
 image::Attributes exr_attributes(const std::string& scene_path, const RenderSettings& settings,
                                  const RenderResult& result);
 

@@ -226,6 +226,20 @@ TextureRef make_texture(LoadContext& ctx, const std::string& mat_elem, const std
     ref.wrap_s = to_wrap(s.wrapS);
     ref.wrap_t = to_wrap(s.wrapT);
     ref.filter = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? Filter::Nearest : Filter::Linear;
+    switch (s.minFilter) {
+      case TINYGLTF_TEXTURE_FILTER_NEAREST: ref.min_filter = Filter::Nearest, ref.mip_filter = MipFilter::None; break;
+      case TINYGLTF_TEXTURE_FILTER_LINEAR: ref.min_filter = Filter::Linear, ref.mip_filter = MipFilter::None; break;
+      case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST:
+        ref.min_filter = Filter::Nearest, ref.mip_filter = MipFilter::Nearest;
+        break;
+      case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST:
+        ref.min_filter = Filter::Linear, ref.mip_filter = MipFilter::Nearest;
+        break;
+      case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR:
+        ref.min_filter = Filter::Nearest, ref.mip_filter = MipFilter::Linear;
+        break;
+      default: ref.min_filter = Filter::Linear, ref.mip_filter = MipFilter::Linear; break;  // and undefined (-1)
+    }
   }
   ref.image = convert_image(ctx, t.source, element_name("texture", texture, t.name));
   return ref;

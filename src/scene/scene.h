@@ -25,6 +25,10 @@ using Vec4 = glm::vec4;
 // ---- textures ---------------------------------------------------------------
 enum class Wrap { Repeat, ClampToEdge, MirroredRepeat };
 enum class Filter { Nearest, Linear };
+// How a minified lookup blends the levels of the mip pyramid (glTF's minFilter
+// *_MIPMAP_NEAREST: the nearest level, *_MIPMAP_LINEAR: trilinear; plain
+// NEAREST or LINEAR: none, level 0 only).
+enum class MipFilter { None, Nearest, Linear };
 
 // Decoded texels as stored in the file (8- or 16-bit normalised to [0, 1]);
 // colour textures are sRGB-decoded at lookup by the material code, which
@@ -41,7 +45,11 @@ struct TextureRef {
   int image = -1;  // index into Scene::images; -1: no texture
   int texcoord = 0;  // TEXCOORD_n set (after KHR_texture_transform's override)
   Wrap wrap_s = Wrap::Repeat, wrap_t = Wrap::Repeat;
-  Filter filter = Filter::Linear;
+  Filter filter = Filter::Linear;  // magnification (glTF magFilter)
+  // Minification (glTF minFilter): the filter within a level and between
+  // levels. A sampler without minFilter gets trilinear (LINEAR_MIPMAP_LINEAR).
+  Filter min_filter = Filter::Linear;
+  MipFilter mip_filter = MipFilter::Linear;
   // KHR_texture_transform as a 3x3 matrix applied to (u, v, 1).
   glm::mat3 transform{1.0f};
   float scale = 1.0f;  // normalTexture.scale or occlusionTexture.strength

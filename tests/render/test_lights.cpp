@@ -258,17 +258,22 @@ TEST(Lights, EnvironmentOrientation) {
     const Vec3 back = EnvironmentMap::uv_to_direction(EnvironmentMap::direction_to_uv(d));
     ASSERT_NEAR(glm::length(back - d), 0.0f, 1e-4f);
   }
-  // A 4 x 2 map with one bright texel column at u in [0.25, 0.5): +x side.
+  // A 4 x 2 map with one bright texel column at u in [0.25, 0.5): +x side;
+  // its centre u = 0.375 looks along phi = 45 degrees (+x +z).
   std::vector<Spectrum> tex(8, Spectrum(0.0f));
   tex[1] = tex[5] = Spectrum(1.0f);
   const EnvironmentMap m(4, 2, tex, 1.0f, 0.0f);
-  EXPECT_EQ(m.radiance(glm::normalize(Vec3(1.0f, 0.1f, 0.4f))), Spectrum(1.0f));
+  EXPECT_NEAR(m.radiance(glm::normalize(Vec3(1.0f, 0.1f, 1.0f))).r, 1.0f, 1e-5f);
   EXPECT_EQ(m.radiance(glm::normalize(Vec3(-1.0f, 0.1f, 0.4f))), Spectrum(0.0f));
+  // Bilinear between centres: at u = 0.3106 (phi = atan2(1, 0.4)), 0.7424
+  // of the way from texel 0's centre (u = 0.125, dark) to texel 1's.
+  const float u = 0.5f - std::atan2(1.0f, 0.4f) / (2.0f * kPi);
+  EXPECT_NEAR(m.radiance(glm::normalize(Vec3(1.0f, 0.1f, 0.4f))).r, u * 4.0f - 0.5f, 1e-5f);
   // Rotated by 90 degrees about +y, +z goes where +x was: the bright
   // region (around +x +z in the map) moves to around +x -z in the world.
   const EnvironmentMap r(4, 2, tex, 1.0f, 90.0f);
-  EXPECT_EQ(r.radiance(glm::normalize(Vec3(0.4f, 0.1f, -1.0f))), Spectrum(1.0f));
-  EXPECT_EQ(r.radiance(glm::normalize(Vec3(1.0f, 0.1f, 0.4f))), Spectrum(0.0f));
+  EXPECT_NEAR(r.radiance(glm::normalize(Vec3(1.0f, 0.1f, -1.0f))).r, 1.0f, 1e-5f);
+  EXPECT_EQ(r.radiance(glm::normalize(Vec3(-1.0f, 0.1f, 0.4f))), Spectrum(0.0f));
 }
 
 // Importance sampling of an equirectangular map:
@@ -286,10 +291,20 @@ TEST(Lights, EnvironmentImportanceSampling) {
       tex[size_t(y * W + x)] = Spectrum(0.05f + 0.1f * float((x * 7 + y * 3) % 5)) +
                                ((x == 20 && y == 5) ? Spectrum(200.0f, 100.0f, 50.0f) : Spectrum(0.0f));
   const EnvironmentMap m(W, H, tex, 1.5f, 30.0f);
+  // The integral of the (bilinear) radiance over the sphere: the midpoint
+  // rule in (u, v) on a 32x finer grid, dw = 2 pi^2 sin(theta) du dv (its
+  // error, h^2 times the kinks at texel centres, is far below 5 sigma).
   double exact = 0.0;
-  for (int y = 0; y < H; ++y) {
-    const double dw = 2.0 * kPi / W * (std::cos(kPi * y / H) - std::cos(kPi * (y + 1) / H));
-    for (int x = 0; x < W; ++x) exact += 1.5 * luminance(tex[size_t(y * W + x)]) * dw;
+  {
+    const int F = 32, NU = W * F, NV = H * F;
+    const float r = 30.0f * kPi / 180.0f;
+    for (int j = 0; j < NV; ++j)
+      for (int i = 0; i < NU; ++i) {
+        const Vec2 c((i + 0.5f) / NU, (j + 0.5f) / NV);
+        const Vec3 dm = EnvironmentMap::uv_to_direction(c);
+        const Vec3 dw3(std::cos(r) * dm.x + std::sin(r) * dm.z, dm.y, -std::sin(r) * dm.x + std::cos(r) * dm.z);
+        exact += luminance(m.radiance(dw3)) * 2.0 * kPi * kPi * std::sin(kPi * c.y) / (double(NU) * NV);
+      }
   }
   Pcg32 rng(21);
   Mean pdf_int, is, uni;
@@ -358,7 +373,8 @@ TEST(Lights, EnvironmentFromFile) {
   w.scene.environment.scale = 0.5f;
   w.build();
   ASSERT_TRUE(w.lights->has_environment_map());
-  EXPECT_NEAR(w.lights->environment_radiance(glm::normalize(Vec3(1.0f, 0.0f, 0.2f))).r, 2.0f, 1e-6f);
+  // Texel 2's centre, u = 0.3125: phi = 2 pi (0.5 - 0.3125) = 67.5 degrees.
+  EXPECT_NEAR(w.lights->environment_radiance(Vec3(0.9238795f, 0.0f, 0.3826834f)).r, 2.0f, 1e-4f);
   EXPECT_EQ(w.lights->environment_radiance(Vec3(-1.0f, 0.0f, 0.0f)), Spectrum(0.0f));
 
   World bad;
