@@ -503,12 +503,9 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   }
 
   // Orientation and light-leak rules (see material.h).
-  if (glm::dot(ns, ng) < 0.0f) ns = -ns;
-  if (!e.info.transmissive && glm::dot(wo, ng) < 0.0f) {
-    ng = -ng;
-    ns = -ns;
-  }
-  if (!(glm::dot(wo, ns) * glm::dot(wo, ng) > 0.0f)) ns = ng;
+  const OrientedNormals oriented = orient_normals(ng, ns, wo, !e.info.transmissive);
+  ng = oriented.ng;
+  ns = oriented.ns;
   out->ng = ng;
   out->frame = e.info.needs_tangent ? Frame::from_normal_tangent(ns, tangent_dir) : Frame::from_normal(ns);
 

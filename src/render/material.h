@@ -56,6 +56,7 @@
 #include "odraz/lobes/torrance_sparrow.h"
 #include "odraz/lobes/ward.h"
 #include "odraz/sampling.h"
+#include "render/shading_normals.h"
 #include "render/texture.h"
 #include "scene/scene.h"
 
@@ -337,8 +338,9 @@ class Materials {
   //   ng = the geometric normal (front face = counter-clockwise winding);
   //   the shading normal is flipped into ng's hemisphere;
   //   non-transmissive materials are two-sided: both are flipped to wo's side;
-  //   when the shading normal and ng disagree about wo's side the shading
-  //   normal is replaced by ng (no black fringes, no leaks).
+  //   the shading normal is bent towards ng until wo's mirror reflection
+  //   stays above the surface (render/shading_normals.h: no dark rims, no
+  //   leaks).
   // wavelength_nm > 0 (spectral transport): a dispersive material's ior is
   // its Cauchy law n(wavelength_nm) (odraz/dispersion.h) instead of n_d;
   // 0: the material's ior as given.
@@ -373,15 +375,9 @@ class Materials {
   // The constant-Lambert BSDF (MaterialInfo::lambert) at a hit, oriented as
   // bsdf() orients a non-transmissive material's frame (two-sided).
   void lambert_bsdf(const geometry::SurfacePoint& sp, Vec3 wo, LambertBsdf* out) const {
-    Vec3 ng = sp.geometric_normal, ns = sp.shading_normal;
-    if (glm::dot(ns, ng) < 0.0f) ns = -ns;
-    if (glm::dot(wo, ng) < 0.0f) {
-      ng = -ng;
-      ns = -ns;
-    }
-    if (!(glm::dot(wo, ns) * glm::dot(wo, ng) > 0.0f)) ns = ng;
-    out->ng = ng;
-    out->frame = Frame::from_normal(ns);
+    const OrientedNormals n = orient_normals(sp.geometric_normal, sp.shading_normal, wo, true);
+    out->ng = n.ng;
+    out->frame = Frame::from_normal(n.ns);
     out->rho = fast_[fast_index(sp.material)].rho;
   }
 
