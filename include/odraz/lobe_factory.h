@@ -9,16 +9,20 @@
 #include <variant>
 #include <vector>
 
+#include "odraz/lobes/clearcoat.h"
 #include "odraz/lobes/coated_diffuse.h"
 #include "odraz/lobes/conductor.h"
 #include "odraz/lobes/dielectric.h"
+#include "odraz/lobes/diffuse_transmission.h"
 #include "odraz/lobes/lafortune.h"
 #include "odraz/lobes/lambert.h"
+#include "odraz/lobes/layered.h"
 #include "odraz/lobes/measured.h"
 #include "odraz/lobes/mirror.h"
 #include "odraz/lobes/modified_phong.h"
 #include "odraz/lobes/phong.h"
 #include "odraz/lobes/rough_dielectric.h"
+#include "odraz/lobes/sheen.h"
 #include "odraz/lobes/torrance_sparrow.h"
 #include "odraz/lobes/ward.h"
 #include "odraz/params.h"
@@ -27,12 +31,21 @@
 
 namespace odraz {
 
+// The layered lobes of the KHR material extensions, over a Lambert base of
+// albedo rho (odraz/lobes/layered.h): what `odraz bsdf clearcoat` and
+// `odraz bsdf sheen` check. The renderer layers the same tops over the whole
+// glTF material (render/material.h).
+using ClearcoatOverLambert = Layered<Clearcoat, Lambert>;
+using SheenOverLambert = Layered<Sheen, Lambert>;
+
 using AnyLobe = std::variant<Lambert, Mirror, Dielectric, Conductor, Phong, ModifiedPhong, TorranceSparrow, Ward,
-                             Lafortune, RoughDielectric, CoatedDiffuse>;
+                             Lafortune, RoughDielectric, CoatedDiffuse, ClearcoatOverLambert, SheenOverLambert,
+                             DiffuseTransmission>;
 
 inline std::vector<std::string> lobe_names() {
   return {"lambert", "mirror", "dielectric", "conductor", "phong", "modified-phong",
-          "torrance-sparrow", "ward", "lafortune", "rough-dielectric", "coated-diffuse"};
+          "torrance-sparrow", "ward", "lafortune", "rough-dielectric", "coated-diffuse",
+          "clearcoat", "sheen", "diffuse-transmission"};
 }
 
 inline std::string describe_flags(BsdfFlags f) {
@@ -262,6 +275,25 @@ inline AnyLobe make_lobe(std::string_view name, const ParamReader::Map& params) 
     if (model != "kelemen" && model != "interreflection")
       p.fail("model", "must be kelemen or interreflection, got '" + model + "'");
     out = CoatedDiffuse(rho, eta, model == "kelemen" ? CoatModel::Kelemen2001 : CoatModel::InterReflection);
+  } else if (n == "clearcoat") {
+    ClearcoatOverLambert l;
+    l.top.factor = p.number("factor", 1.0f, 0.0f, 1.0f);
+    l.top.roughness = p.number("roughness", 0.3f, 0.0f, 1.0f);
+    l.top.eta = p.number("eta", 1.5f, 1e-3f, 1e3f);
+    l.base.rho = detail::albedo_param(p, "rho", Spectrum(0.5f));
+    out = l;
+  } else if (n == "sheen") {
+    SheenOverLambert l;
+    l.top.color = p.spectrum("color", Spectrum(1.0f), 0.0f, 1.0f);
+    l.top.roughness = p.number("roughness", 0.5f, 0.0f, 1.0f);
+    l.base.rho = detail::albedo_param(p, "rho", Spectrum(0.5f));
+    out = l;
+  } else if (n == "diffuse-transmission") {
+    DiffuseTransmission d;
+    d.rho_r = detail::albedo_param(p, "rho_r", d.rho_r);
+    d.rho_t = detail::albedo_param(p, "rho_t", d.rho_t);
+    d.transmission = p.number("transmission", d.transmission, 0.0f, 1.0f);
+    out = d;
   } else {
     std::string known;
     for (const auto& k : lobe_names()) known += (known.empty() ? "" : ", ") + k;
@@ -293,7 +325,13 @@ inline std::string lobe_help() {
       "                    masking smith-correlated|smith-separable; sampling;\n"
       "                    multiscatter true|false (false): Kulla-Conty multiple-scattering energy\n"
       "  coated-diffuse    rho (number, r,g,b or preset; 0.5) under a smooth coat of eta (1.5);\n"
-      "                    model kelemen|interreflection (base-coat inter-reflection)\n";
+      "                    model kelemen|interreflection (base-coat inter-reflection)\n"
+      "  clearcoat         a GGX coat of factor (1), roughness (0.3, alpha = roughness^2), eta (1.5)\n"
+      "                    over lambert rho (0.5), albedo-scaled (KHR_materials_clearcoat)\n"
+      "  sheen             Charlie sheen of color (1), roughness (0.5) over lambert rho (0.5),\n"
+      "                    albedo-scaled (KHR_materials_sheen)\n"
+      "  diffuse-transmission  rho_r (0.5) reflected x (1 - t), rho_t (1) transmitted x t,\n"
+      "                    transmission t (0.5) (KHR_materials_diffuse_transmission)\n";
 }
 
 }  // namespace odraz
