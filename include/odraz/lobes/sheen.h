@@ -18,13 +18,13 @@
 //
 // Symmetric in wo, wi (reciprocal). Layer albedo for the albedo scaling of
 // the base (odraz/lobes/layered.h): E_sheen(mu) = max3(color) x E(mu, r),
-// E tabulated by SheenAlbedoTable below (white colour, the r axis being
-// sheenRoughness).
+// E tabulated by SheenAlbedoTable below (white colour).
 // Sampling: uniform over wo's hemisphere, pdf = 1 / (2 pi) (Conty Estevez &
 // Kulla recommend it: f cos is broad and peaks at grazing).
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <string_view>
@@ -115,19 +115,28 @@ struct Sheen {
 
 static_assert(Lobe<Sheen>);
 
-// E(mu, r) of the white sheen, on AlbedoTable's nodes with the roughness axis
-// r = sheenRoughness (the table's "alpha" argument is r^2, as for the
-// microfacet tables, so its r axis is sheenRoughness itself). Per node the
-// estimator averages 2 pi f(wo, wi) cos_i over the hemisphere on kSamples
-// lattice points mapped uniformly (the lobe's own sampler). Node error
-// <= 2e-4 against 32768-point estimates (every fourth node); built at first
-// use (~30 ms in a release build) for the process.
-class SheenAlbedoTable : public AlbedoTable {
+// E(mu, r) of the white sheen on kMu x kRough nodes, bilinear in
+// (t, r) with t = mu^(1/3): mu_i = (i / (kMu - 1))^3, r_j = kMinRoughness +
+// (1 - kMinRoughness) j / (kRough - 1). The cube root because E rises
+// steeply and concavely at grazing (0.71 at mu = 1e-4, 0.80 at 1e-3, 0.86 at
+// 4e-3 for r = 0.5) and is close to linear in mu^(1/3) there; a grid
+// linear in mu or sqrt(mu) under-estimates E between the grazing nodes by
+// up to 0.014, which albedo scaling turns into a 1.3 % energy gain. Per node
+// the estimator averages 2 pi f(wo, wi) cos_i over the hemisphere on
+// kSamples lattice points mapped uniformly (the lobe's own sampler). Node
+// error <= 2e-4 against 32768-point estimates (every fourth node); built at
+// first use (~40 ms in a release build) for the process.
+class SheenAlbedoTable {
  public:
+  static constexpr int kMu = 64, kRough = 32;
   static constexpr int kSamples = 2048;
 
+  static float node_mu(int i) { const float t = float(i) / float(kMu - 1); return t * t * t; }
+  static float node_r(int j) { return Sheen::kMinRoughness + (1.0f - Sheen::kMinRoughness) * float(j) / float(kRough - 1); }
+  float node_E(int i, int j) const { return e_[size_t(i * kRough + j)]; }
+
   static double estimate(float mu, float r, int samples = kSamples) {
-    const float c = std::clamp(mu, 1e-4f, 1.0f);  // Guard: as in MicrofacetAlbedoTable::estimate
+    const float c = std::clamp(mu, 1e-6f, 1.0f);  // Guard: mu = 0 has no hemisphere above wo's horizon
     const Vec3 wo(safe_sqrt(1.0f - c * c), 0.0f, c);
     const Sheen s{Spectrum(1.0f), r};
     double sum = 0.0;
@@ -138,20 +147,38 @@ class SheenAlbedoTable : public AlbedoTable {
     return std::clamp(2.0 * M_PI * sum / samples, 0.0, 1.0);
   }
 
+  // E(mu, r), bilinear in (mu^(1/3), r). Guard: |mu| clamped to [0, 1] (NaN
+  // reads as 0), r to [kMinRoughness, 1] (NaN reads as kMinRoughness).
+  float E(float mu, float r) const {
+    const float m = std::clamp(std::abs(mu), 0.0f, 1.0f);
+    const float t = std::cbrt(m > 0.0f ? m : 0.0f) * float(kMu - 1);
+    const float rr = r > Sheen::kMinRoughness ? std::min(r, 1.0f) : Sheen::kMinRoughness;
+    const float u = (rr - Sheen::kMinRoughness) / (1.0f - Sheen::kMinRoughness) * float(kRough - 1);
+    const int i0 = std::min(int(t), kMu - 2), j0 = std::min(int(u), kRough - 2);
+    const float a = std::clamp(t - float(i0), 0.0f, 1.0f), b = std::clamp(u - float(j0), 0.0f, 1.0f);
+    auto at = [&](int i, int j) { return e_[size_t(i * kRough + j)]; };
+    return (1.0f - a) * ((1.0f - b) * at(i0, j0) + b * at(i0, j0 + 1)) +
+           a * ((1.0f - b) * at(i0 + 1, j0) + b * at(i0 + 1, j0 + 1));
+  }
+
   static const SheenAlbedoTable& get() {
     static const SheenAlbedoTable table;  // thread-safe one-time initialisation
     return table;
   }
 
  private:
-  SheenAlbedoTable() : AlbedoTable([](float mu, float alpha) { return estimate(mu, std::sqrt(alpha)); }) {}
+  SheenAlbedoTable() {
+    for (int i = 0; i < kMu; ++i)
+      for (int j = 0; j < kRough; ++j) e_[size_t(i * kRough + j)] = float(estimate(node_mu(i), node_r(j)));
+  }
+  std::array<float, kMu * kRough> e_{};
 };
 
 inline float Sheen::layer_albedo(float mu) const {
   const float m = max_component(color);
   if (!(m > 0.0f)) return 0.0f;
   const float x = std::clamp(std::abs(mu), 0.0f, 1.0f);
-  return std::min(m, 1.0f) * SheenAlbedoTable::get().E(x > 0.0f ? x : 0.0f, sqr(r()));
+  return std::min(m, 1.0f) * SheenAlbedoTable::get().E(x > 0.0f ? x : 0.0f, r());
 }
 
 }  // namespace odraz
