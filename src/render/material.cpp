@@ -59,6 +59,20 @@ std::string material_label(const scene::Scene& scene, int index, const scene::Ma
 // ---------------------------------------------------------------------------
 // Bsdf
 
+namespace {
+// E of a layer component at w (shading-local): the coat reads it at its own
+// cosine, the sheen at |w.z|; other components are no layers (0).
+float layer_albedo(const Component& c, Vec3 w) {
+  return std::visit(
+      [&](const auto& l) -> float {
+        if constexpr (requires { l.layer_albedo_at(w); }) return l.layer_albedo_at(w);
+        else if constexpr (requires { l.layer_albedo(w.z); }) return l.layer_albedo(w.z);
+        else return 0.0f;
+      },
+      c);
+}
+}  // namespace
+
 void Bsdf::add(const Component& c, Spectrum weight, float selection_weight) {
   if (count_ >= kMaxLobes) return;
   if (!is_valid_radiance(weight) || is_black(weight)) return;
@@ -68,9 +82,30 @@ void Bsdf::add(const Component& c, Spectrum weight, float selection_weight) {
   weights_[size_t(count_)] = weight;
   // Guard: a negative or NaN selection weight counts as 0 (finalize() falls
   // back to equal probabilities when all are 0).
-  select_[size_t(count_)] = selection_weight > 0.0f && std::isfinite(selection_weight) ? selection_weight : 0.0f;
+  float sel = selection_weight > 0.0f && std::isfinite(selection_weight) ? selection_weight : 0.0f;
+  // Below layers: the share of wo's energy that reaches this component.
+  for (int j = 0; j < layer_count_; ++j) sel *= 1.0f - layer_e_o_[size_t(j)];
+  select_[size_t(count_)] = sel;
+  depth_[size_t(count_)] = uint8_t(layer_count_);
   flags_ |= f;
   ++count_;
+}
+
+void Bsdf::add_layer(const Component& top, float selection_weight, Vec3 wo_local) {
+  if (layer_count_ >= kMaxLayers) return;
+  const int before = count_;
+  add(top, Spectrum(1.0f), selection_weight);
+  if (count_ == before) return;  // black or full: no layer
+  layer_lobe_[size_t(layer_count_)] = before;
+  layer_e_o_[size_t(layer_count_)] = std::clamp(layer_albedo(top, wo_local), 0.0f, 1.0f);
+  ++layer_count_;
+}
+
+void Bsdf::layer_scales(Vec3 wi_local, float scale[kMaxLayers + 1]) const {
+  scale[0] = 1.0f;
+  for (int j = 0; j < layer_count_; ++j)
+    scale[j + 1] = scale[j] * albedo_scaling(layer_e_o_[size_t(j)],
+                                             layer_albedo(lobes_[size_t(layer_lobe_[size_t(j)])], wi_local));
 }
 
 void Bsdf::finalize() {
@@ -91,9 +126,12 @@ Spectrum Bsdf::eval(Vec3 wo, Vec3 wi) const {
   // Light-leak rule: geometric and shading normals must agree on reflection
   // versus transmission (and neither may be exactly tangent).
   if (!((g > 0.0f && s > 0.0f) || (g < 0.0f && s < 0.0f))) return Spectrum(0.0f);
+  float scale[kMaxLayers + 1];
+  layer_scales(li, scale);
   Spectrum f(0.0f);
   for (int k = 0; k < count_; ++k) {
-    f += weights_[size_t(k)] * std::visit([&](const auto& l) { return l.eval(lo, li); }, lobes_[size_t(k)]);
+    f += (weights_[size_t(k)] * scale[depth_[size_t(k)]]) *
+         std::visit([&](const auto& l) { return l.eval(lo, li); }, lobes_[size_t(k)]);
   }
   return is_valid_radiance(f) ? f : Spectrum(0.0f);
 }
@@ -127,19 +165,22 @@ BsdfSample Bsdf::sample(Vec3 wo, float uc, Vec2 u) const {
   if (s.is_reflection() && s.is_transmission()) return {};
   if (s.is_reflection() ? !(g > 0.0f) : !(g < 0.0f)) return {};
   BsdfSample out;
+  float scale[kMaxLayers + 1];
+  layer_scales(s.wi, scale);
   if (s.is_delta() || count_ == 1) {
-    out = make_sample(weights_[size_t(k)] * s.f, s.wi, p * s.pdf, s.flags, s.eta);
+    out = make_sample(weights_[size_t(k)] * scale[depth_[size_t(k)]] * s.f, s.wi, p * s.pdf, s.flags, s.eta);
   } else {
     Spectrum f(0.0f);
     float pdf = 0.0f;
     for (int j = 0; j < count_; ++j) {
       const Component& c = lobes_[size_t(j)];
+      const Spectrum w = weights_[size_t(j)] * scale[depth_[size_t(j)]];
       if (j == k) {
-        f += weights_[size_t(j)] * s.f;
+        f += w * s.f;
         pdf += p * s.pdf;
         continue;
       }
-      f += weights_[size_t(j)] * std::visit([&](const auto& l) { return l.eval(lo, s.wi); }, c);
+      f += w * std::visit([&](const auto& l) { return l.eval(lo, s.wi); }, c);
       pdf += prob_[size_t(j)] * std::visit([&](const auto& l) { return l.pdf(lo, s.wi); }, c);
     }
     out = make_sample(f, s.wi, pdf, s.flags, s.eta);
@@ -228,6 +269,24 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
     in.needs_tangent = m.normal_texture.valid() || (m.lobe.empty() && (m.anisotropy_strength != 0.0f ||
                                                                         m.anisotropy_texture.valid()));
     in.has_delta = m.roughness == 0.0f || has_transmission;
+    // The layers and the diffuse transmission of the glTF core (see bsdf()).
+    if (m.lobe.empty()) {
+      e.coat = m.clearcoat > 0.0f;
+      e.sheen = !is_black(m.sheen_color);
+      e.diffuse_transmission =
+          m.diffuse_transmission > 0.0f && (m.metallic < 1.0f || m.metallic_roughness_texture.valid());
+      in.transmissive = in.transmissive || e.diffuse_transmission;
+      in.textured = in.textured ||
+                    (e.coat && (m.clearcoat_texture.valid() || m.clearcoat_roughness_texture.valid() ||
+                                m.clearcoat_normal_texture.valid())) ||
+                    (e.sheen && (m.sheen_color_texture.valid() || m.sheen_roughness_texture.valid())) ||
+                    (e.diffuse_transmission &&
+                     (m.diffuse_transmission_texture.valid() || m.diffuse_transmission_color_texture.valid()));
+      in.needs_tangent = in.needs_tangent || (e.coat && m.clearcoat_normal_texture.valid());
+      // A texture can only scale the coat's roughness down, to 0 (a delta).
+      e.coat_smooth = e.coat && (m.clearcoat_roughness == 0.0f || m.clearcoat_roughness_texture.valid());
+      in.has_delta = in.has_delta || e.coat_smooth;
+    }
     in.alpha_tested = m.alpha_mode != scene::AlphaMode::Opaque;
     // KHR_materials_dispersion acts on the refracting solid of
     // KHR_materials_volume (a thin wall does not bend light).
@@ -287,7 +346,7 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
       in.delta_reflection = has(f, BsdfFlags::Specular) && has(f, BsdfFlags::Reflection);
       in.delta_transmission = has(f, BsdfFlags::Specular) && has(f, BsdfFlags::Transmission);
       in.rough_transmission = !has(f, BsdfFlags::Specular) && has(f, BsdfFlags::Transmission);
-      in.refraction = has(f, BsdfFlags::Transmission);
+      in.refraction = has(f, BsdfFlags::Transmission) && lobe_eta(lobe) != 1.0f;
       in.anisotropic = anisotropic(e.custom_lobe);
       in.diffuse = in.diffuse || !is_black(e.custom_diffuse);
       if (const Lambert* l = std::get_if<Lambert>(&e.custom_lobe); l && is_black(e.custom_diffuse)) {
@@ -318,10 +377,15 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
           in.delta_transmission = true;  // thin-walled pass-through
         }
       }
+      // Layers above the material and the diffuse transmission.
+      in.delta_reflection = in.delta_reflection || e.coat_smooth;
+      in.glossy = in.glossy || (e.coat && m.clearcoat_roughness > 0.0f) || e.sheen;
+      in.diffuse = in.diffuse || e.diffuse_transmission;
       // Exactly Lambert(base colour): no specular layer (metallic 0,
-      // specular 0), no transmission, constant base colour, flat, opaque.
+      // specular 0), no transmission, constant base colour, flat, opaque,
+      // no layer above it.
       in.lambert = m.metallic == 0.0f && m.specular == 0.0f && !has_transmission && !m.base_color_texture.valid() &&
-                   !m.normal_texture.valid() && !in.alpha_tested;
+                   !m.normal_texture.valid() && !in.alpha_tested && !e.coat && !e.sheen && !e.diffuse_transmission;
       in.lambert_rho = clamp01(m.base_color);
     }
     in.normal_mapped = m.normal_texture.valid();
@@ -336,13 +400,17 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
   // Build the albedo table now (not in the middle of the first render pass),
   // if some primitive uses a glTF core material with a specular layer (the
   // only users of the table; an all-Lambert scene never builds it).
-  bool core = false;
+  bool core = false, coat = false, sheen = false;
   for (const scene::Mesh& mesh : scene.meshes)
     for (const scene::Primitive& p : mesh.primitives) {
       const Entry& e = entry(p.material);
       core = core || (!e.info.custom && (e.m.metallic > 0.0f || e.m.specular > 0.0f));
+      coat = coat || (e.coat && !e.coat_smooth) || (e.coat && e.m.clearcoat_roughness_texture.valid());
+      sheen = sheen || e.sheen;
     }
   if (core) (void)GgxAlbedoTable::get();
+  if (coat) (void)ClearcoatAlbedoTable::get(Clearcoat{}.eta);
+  if (sheen) (void)SheenAlbedoTable::get();
 }
 
 // {"lobe": "measured", "file": PATH (resolved by the loader), "scale": s | [r, g, b]}
@@ -461,8 +529,11 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
                                                      : 1.0f));
   const float alpha = roughness_to_alpha(roughness);
   alpha_x = alpha_y = alpha;
+  Vec3 coat_n(0.0f);  // the coat's normal (world), when a clearcoat normal map gives it
   if (e.info.needs_tangent) {
-    const int uv_set = m.normal_texture.valid() ? m.normal_texture.texcoord : m.anisotropy_texture.texcoord;
+    const int uv_set = m.normal_texture.valid()             ? m.normal_texture.texcoord
+                       : m.clearcoat_normal_texture.valid() ? m.clearcoat_normal_texture.texcoord
+                                                            : m.anisotropy_texture.texcoord;
     const glm::vec4 t4 = tangent(hit, sp, uv_set);
     const Vec3 n = ns;
     const Vec3 t = safe_normalize(Vec3(t4) - glm::dot(Vec3(t4), n) * n, Frame::from_normal(n).s);
@@ -475,6 +546,14 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
       const Vec3 nts((2.0f * c.r - 1.0f) * m.normal_texture.scale, (2.0f * c.g - 1.0f) * m.normal_texture.scale,
                      2.0f * c.b - 1.0f);
       ns = safe_normalize(t * nts.x + b * nts.y + n * nts.z, n);
+    }
+    if (e.coat && m.clearcoat_normal_texture.valid()) {
+      // KHR_materials_clearcoat: the coat's own tangent-space normal map,
+      // read as normalTexture is (it perturbs the surface normal, not the
+      // base's normal-mapped one).
+      const glm::vec4 c = textures_.lookup(m.clearcoat_normal_texture, sp.uv, false);
+      const float sc = m.clearcoat_normal_texture.scale;
+      coat_n = safe_normalize(t * ((2.0f * c.r - 1.0f) * sc) + b * ((2.0f * c.g - 1.0f) * sc) + n * (2.0f * c.b - 1.0f), n);
     }
     if (m.lobe.empty() && (m.anisotropy_strength != 0.0f || m.anisotropy_texture.valid())) {
       // KHR_materials_anisotropy: direction (texture RG in [-1, 1], default
@@ -507,6 +586,11 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   if (!(glm::dot(wo, ns) * glm::dot(wo, ng) > 0.0f)) ns = ng;
   out->ng = ng;
   out->frame = e.info.needs_tangent ? Frame::from_normal_tangent(ns, tangent_dir) : Frame::from_normal(ns);
+  if (coat_n != Vec3(0.0f)) {
+    // The coat normal under the same orientation rules as ns.
+    if (glm::dot(coat_n, ng) < 0.0f) coat_n = -coat_n;
+    if (!(glm::dot(wo, coat_n) * glm::dot(wo, ng) > 0.0f)) coat_n = ns;
+  }
 
   if (e.info.custom) {
     if (options_.sampling != MicrofacetSampling::VisibleNormals) {
@@ -546,7 +630,35 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   if (wavelength_nm > 0.0f && e.info.dispersive) ior = e.cauchy(wavelength_nm);
   const Spectrum f0_dielectric = glm::min(Spectrum(sqr((ior - 1.0f) / (ior + 1.0f))) * specular_color, Spectrum(1.0f));
 
-  const float mu = std::abs(out->frame.to_local(wo).z);
+  // ---- layers above the material: KHR_materials_clearcoat over
+  // KHR_materials_sheen over the rest (Bsdf::add_layer: each scales what is
+  // added after it by albedo scaling) ----
+  const Vec3 wo_local = out->frame.to_local(wo);
+  if (e.coat) {
+    CoatComponent cc;
+    float c = m.clearcoat, cr = m.clearcoat_roughness;
+    if (m.clearcoat_texture.valid()) c *= textures_.lookup(m.clearcoat_texture, sp.uv, false).r;
+    if (m.clearcoat_roughness_texture.valid()) cr *= textures_.lookup(m.clearcoat_roughness_texture, sp.uv, false).g;
+    cc.lobe.factor = clamp01(c);
+    cc.lobe.roughness = clamp01(cr);
+    if (coat_n != Vec3(0.0f) && coat_n != ns) {
+      cc.own_frame = true;
+      cc.frame = Frame::from_normal(safe_normalize(out->frame.to_local(coat_n), Vec3(0.0f, 0.0f, 1.0f)));
+    }
+    out->add_layer(cc, cc.layer_albedo_at(wo_local), wo_local);
+  }
+  if (e.sheen) {
+    Sheen sh;
+    sh.color = m.sheen_color;
+    if (m.sheen_color_texture.valid()) sh.color *= rgb(textures_.lookup(m.sheen_color_texture, sp.uv, true));
+    sh.color = clamp01(sh.color);
+    sh.roughness = m.sheen_roughness;
+    if (m.sheen_roughness_texture.valid()) sh.roughness *= textures_.lookup(m.sheen_roughness_texture, sp.uv, false).a;
+    sh.roughness = clamp01(sh.roughness);
+    out->add_layer(sh, sh.layer_albedo(wo_local.z), wo_local);
+  }
+
+  const float mu = std::abs(wo_local.z);
   // The table only where a specular layer needs it (metallic > 0 or
   // specular > 0, as the constructor prebuilt it).
   const GgxAlbedoTable* table = metallic > 0.0f || specular > 0.0f ? &GgxAlbedoTable::get() : nullptr;
@@ -583,7 +695,22 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
         specular > 0.0f ? clamp01(Spectrum(1.0f) - specular * table->albedo(mu, alpha_eff, f0_dielectric, 1.0f))
                         : Spectrum(1.0f);
     const Spectrum w_diffuse = wd * (1.0f - transmission) * under;
-    out->add(Lambert{base}, w_diffuse, average(w_diffuse * base));
+    if (e.diffuse_transmission) {
+      // KHR_materials_diffuse_transmission: the diffuse base becomes
+      // mix(Lambert(base colour), Lambertian BTDF(colour), factor).
+      DiffuseTransmission dt;
+      dt.rho_r = base;
+      dt.rho_t = m.diffuse_transmission_color;
+      if (m.diffuse_transmission_color_texture.valid())
+        dt.rho_t *= rgb(textures_.lookup(m.diffuse_transmission_color_texture, sp.uv, true));
+      dt.rho_t = clamp01(dt.rho_t);
+      float t = m.diffuse_transmission;
+      if (m.diffuse_transmission_texture.valid()) t *= textures_.lookup(m.diffuse_transmission_texture, sp.uv, false).a;
+      dt.transmission = clamp01(t);
+      out->add(dt, w_diffuse, average(w_diffuse * dt.albedo(wo_local)));
+    } else {
+      out->add(Lambert{base}, w_diffuse, average(w_diffuse * base));
+    }
     if (transmission > 0.0f) {
       if (volume) {
         const Spectrum w = Spectrum(wd * transmission);
@@ -648,8 +775,20 @@ std::string describe_lobes(const scene::Material& m) {
                   double(sqr((m.ior - 1.0f) / (m.ior + 1.0f))), double(m.metallic));
     out += buf;
   }
+  const bool dt = m.diffuse_transmission > 0.0f;
   if (wd > 0.0f) {
-    if (m.transmission < 1.0f) {
+    if (m.transmission < 1.0f && dt) {
+      std::snprintf(buf, sizeof buf,
+                    " + diffuse-transmission (base colour reflected x %.3g, transmission colour passed x %.3g%s",
+                    double(1.0f - m.diffuse_transmission), double(m.diffuse_transmission),
+                    m.diffuse_transmission_texture.valid() ? " x texture" : "");
+      out += buf;
+      if (m.transmission > 0.0f) {
+        std::snprintf(buf, sizeof buf, "; x %.3g", double(1.0f - m.transmission));
+        out += buf;
+      }
+      out += ") weighted by 1 - E_spec(wo)";
+    } else if (m.transmission < 1.0f) {
       out += " + lambert (base colour";
       if (m.transmission > 0.0f) {
         std::snprintf(buf, sizeof buf, " x %.3g", double(1.0f - m.transmission));
@@ -664,6 +803,24 @@ std::string describe_lobes(const scene::Material& m) {
                              : " + thin-walled transmission blurred by GGX roughness";
     }
   }
+  // The layers above it (KHR_materials_sheen, then KHR_materials_clearcoat on top).
+  std::string layers;
+  if (m.clearcoat > 0.0f) {
+    std::snprintf(buf, sizeof buf, "clearcoat (GGX alpha %.3g%s, IOR 1.5, factor %.3g%s%s) over ",
+                  double(roughness_to_alpha(m.clearcoat_roughness)),
+                  m.clearcoat_roughness_texture.valid() ? " x texture" : "", double(m.clearcoat),
+                  m.clearcoat_texture.valid() ? " x texture" : "",
+                  m.clearcoat_normal_texture.valid() ? ", own normal map" : "");
+    layers += buf;
+  }
+  if (!is_black(m.sheen_color)) {
+    std::snprintf(buf, sizeof buf, "sheen (Charlie, colour %.3g,%.3g,%.3g%s, roughness %.3g%s) over ",
+                  double(m.sheen_color.r), double(m.sheen_color.g), double(m.sheen_color.b),
+                  m.sheen_color_texture.valid() ? " x texture" : "", double(m.sheen_roughness),
+                  m.sheen_roughness_texture.valid() ? " x texture" : "");
+    layers += buf;
+  }
+  if (!layers.empty()) out = layers + "[" + out + "], each layer below scaled by min(1 - E(wo), 1 - E(wi))";
   return out;
 }
 

@@ -44,15 +44,20 @@
 #include "odraz/bsdf.h"
 #include "odraz/dispersion.h"
 #include "odraz/frame.h"
+#include "odraz/lobe_factory.h"
+#include "odraz/lobes/clearcoat.h"
 #include "odraz/lobes/conductor.h"
 #include "odraz/lobes/dielectric.h"
+#include "odraz/lobes/diffuse_transmission.h"
 #include "odraz/lobes/lafortune.h"
 #include "odraz/lobes/lambert.h"
+#include "odraz/lobes/layered.h"
 #include "odraz/lobes/measured.h"
 #include "odraz/lobes/mirror.h"
 #include "odraz/lobes/modified_phong.h"
 #include "odraz/lobes/phong.h"
 #include "odraz/lobes/rough_dielectric.h"
+#include "odraz/lobes/sheen.h"
 #include "odraz/lobes/torrance_sparrow.h"
 #include "odraz/lobes/ward.h"
 #include "odraz/sampling.h"
@@ -137,10 +142,51 @@ struct TintedRoughDielectric {
 };
 static_assert(Lobe<TintedRoughDielectric>);
 
+// The clear coat of KHR_materials_clearcoat in its own frame: `frame` is the
+// coat's (clearcoatNormalTexture) expressed in the shading frame's local
+// coordinates (identity without a coat normal map). The coat lobe is
+// evaluated in its frame and its cosine carried over, so that
+//   f(wo, wi) |cos_i| = f_coat(wo_c, wi_c) |cos_c,i|
+// (the coat keeps its energy in its own frame; like any normal map this is
+// not reciprocal where the two normals differ). pdf: the coat's, in solid
+// angle (frame independent).
+struct CoatComponent {
+  Clearcoat lobe;
+  Frame frame;             // coat frame in shading-local coordinates
+  bool own_frame = false;  // a coat normal map tilts it
+
+  BsdfFlags flags() const { return lobe.flags(); }
+  Vec3 to_coat(Vec3 w) const { return own_frame ? frame.to_local(w) : w; }
+  Spectrum eval(Vec3 wo, Vec3 wi, TransportMode mode = TransportMode::Radiance) const {
+    if (!own_frame) return lobe.eval(wo, wi, mode);
+    // Guard: a direction in the shading tangent plane has no cosine to carry over.
+    if (wi.z == 0.0f) return Spectrum(0.0f);
+    const Vec3 ci = to_coat(wi);
+    const Spectrum f = lobe.eval(to_coat(wo), ci, mode) * (std::abs(ci.z) / std::abs(wi.z));
+    return is_valid_radiance(f) ? f : Spectrum(0.0f);
+  }
+  float pdf(Vec3 wo, Vec3 wi, TransportMode mode = TransportMode::Radiance) const {
+    return lobe.pdf(to_coat(wo), to_coat(wi), mode);
+  }
+  BsdfSample sample(Vec3 wo, float uc, Vec2 u, TransportMode mode = TransportMode::Radiance) const {
+    if (!own_frame) return lobe.sample(wo, uc, u, mode);
+    const BsdfSample s = lobe.sample(to_coat(wo), uc, u, mode);
+    if (!s.valid()) return {};
+    const Vec3 wi = frame.to_world(s.wi);
+    // Guard: the shading tangent plane (as in eval).
+    if (wi.z == 0.0f) return {};
+    return make_sample(s.f * (std::abs(s.wi.z) / std::abs(wi.z)), wi, s.pdf, s.flags);
+  }
+  // E_coat at w (shading-local), read at the coat's own cosine.
+  float layer_albedo_at(Vec3 w) const { return lobe.layer_albedo(to_coat(w).z); }
+};
+static_assert(Lobe<CoatComponent>);
+
 // Every component a run-time BSDF can hold.
 using Component = std::variant<Lambert, TorranceSparrow, Mirror, Dielectric, Conductor, RoughDielectric,
                                TintedRoughDielectric, Phong, ModifiedPhong, Ward, Lafortune, PassThrough,
-                               ThinRoughTransmission, Measured>;
+                               ThinRoughTransmission, Measured, CoatComponent, Sheen, DiffuseTransmission,
+                               ClearcoatOverLambert, SheenOverLambert>;
 
 // A BSDF in world space: up to kMaxLobes components with Spectrum weights,
 //   f(wo, wi) = sum_k w_k f_k(wo_local, wi_local),
@@ -154,23 +200,35 @@ using Component = std::variant<Lambert, TorranceSparrow, Mirror, Dielectric, Con
 //   delta sample:      f = w_k f_k, pdf = p_k pdf_k, weight = w_k weight_k / p_k
 //   non-delta sample:  f = sum over non-delta j of w_j f_j, pdf = sum p_j pdf_j
 // (the one-sample MIS of the components' strategies, balance heuristic).
+// Layers (KHR_materials_clearcoat, _sheen): add_layer() adds a top layer
+// (CoatComponent or Sheen); every component added after it lies below it and
+// is scaled by albedo_scaling(E(wo), E(wi)) of each layer above it
+// (odraz/lobes/layered.h), E the layer's albedo; its selection weight by
+// 1 - E(wo). Delta samples of a layered component carry the same factor.
 // Directions are world-space unit vectors; wo points to the viewer.
 class Bsdf {
  public:
-  static constexpr int kMaxLobes = 4;
+  static constexpr int kMaxLobes = 6;
+  static constexpr int kMaxLayers = 2;
 
   Frame frame;
   Vec3 ng{0.0f, 0.0f, 1.0f};  // geometric normal (oriented as the material code decided)
 
   // Guard: a zero weight, a black lobe or a full BSDF ignores the component.
   void add(const Component& c, Spectrum weight, float selection_weight);
+  // A top layer (CoatComponent or Sheen) seen from wo_local (shading-local);
+  // the components added afterwards lie below it. Guard: a black layer, a
+  // full BSDF or more than kMaxLayers layers adds nothing.
+  void add_layer(const Component& top, float selection_weight, Vec3 wo_local);
   // Call once after the last add(): builds the selection probabilities.
   void finalize();
   // Removes every component (the frame is left as it is).
   void clear() {
     count_ = 0;
+    layer_count_ = 0;
     flags_ = BsdfFlags::None;
   }
+  int layer_count() const { return layer_count_; }
 
   int count() const { return count_; }
   BsdfFlags flags() const { return flags_; }
@@ -193,8 +251,15 @@ class Bsdf {
   std::array<float, kMaxLobes> select_;  // un-normalised selection weights
   std::array<float, kMaxLobes> prob_;
   std::array<float, kMaxLobes + 1> cdf_;
+  std::array<uint8_t, kMaxLobes> depth_;        // layers above each component
+  std::array<int, kMaxLayers> layer_lobe_;      // the component index of each layer
+  std::array<float, kMaxLayers> layer_e_o_;     // E of each layer at wo
   int count_ = 0;
+  int layer_count_ = 0;
   BsdfFlags flags_ = BsdfFlags::None;
+
+  // scale[d] = product over the layers j < d of albedo_scaling(E_j(wo), E_j(wi)).
+  void layer_scales(Vec3 wi_local, float scale[kMaxLayers + 1]) const;
 };
 
 // Directional albedo of the GGX (height-correlated Smith) reflection lobe,
@@ -392,6 +457,9 @@ class Materials {
     Component custom_lobe;  // ODRAZ_materials_bsdf
     CauchyIor cauchy;       // n(lambda) of a dispersive material
     Spectrum custom_diffuse{0.0f};  // its optional "diffuse" Lambert term
+    // glTF core layers (Materials::bsdf): a clear coat (coat_smooth: it may
+    // be a delta somewhere), a sheen, a diffuse transmission.
+    bool coat = false, coat_smooth = false, sheen = false, diffuse_transmission = false;
   };
   const Entry& entry(int material) const;
   // The "measured" lobe of a material: its table loaded once per file.

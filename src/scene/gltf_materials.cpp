@@ -415,6 +415,28 @@ int convert_material(LoadContext& ctx, int index) {
       m.anisotropy_texture = texture_from_value(ctx, elem, "anisotropyTexture", v);
     } else if (name == "KHR_materials_dispersion") {
       m.dispersion = float(rd.number(v, "dispersion", 0.0, x + "dispersion", 0.0));
+    } else if (name == "KHR_materials_clearcoat") {
+      m.clearcoat = float(rd.number(v, "clearcoatFactor", 0.0, x + "clearcoatFactor", 0.0, 1.0));
+      m.clearcoat_texture = texture_from_value(ctx, elem, "clearcoatTexture", v);
+      m.clearcoat_roughness =
+          float(rd.number(v, "clearcoatRoughnessFactor", 0.0, x + "clearcoatRoughnessFactor", 0.0, 1.0));
+      m.clearcoat_roughness_texture = texture_from_value(ctx, elem, "clearcoatRoughnessTexture", v);
+      m.clearcoat_normal_texture = texture_from_value(ctx, elem, "clearcoatNormalTexture", v);
+      if (m.clearcoat_normal_texture.valid())
+        m.clearcoat_normal_texture.scale = float(
+            rd.number(v.Get("clearcoatNormalTexture"), "scale", 1.0, x + "clearcoatNormalTexture.scale"));
+    } else if (name == "KHR_materials_sheen") {
+      m.sheen_color = rgb(rd.numbers(v, "sheenColorFactor", {0.0, 0.0, 0.0}, 3, x + "sheenColorFactor", 0.0, 1.0));
+      m.sheen_color_texture = texture_from_value(ctx, elem, "sheenColorTexture", v);
+      m.sheen_roughness = float(rd.number(v, "sheenRoughnessFactor", 0.0, x + "sheenRoughnessFactor", 0.0, 1.0));
+      m.sheen_roughness_texture = texture_from_value(ctx, elem, "sheenRoughnessTexture", v);
+    } else if (name == "KHR_materials_diffuse_transmission") {
+      m.diffuse_transmission =
+          float(rd.number(v, "diffuseTransmissionFactor", 0.0, x + "diffuseTransmissionFactor", 0.0, 1.0));
+      m.diffuse_transmission_texture = texture_from_value(ctx, elem, "diffuseTransmissionTexture", v);
+      m.diffuse_transmission_color = rgb(rd.numbers(v, "diffuseTransmissionColorFactor", {1.0, 1.0, 1.0}, 3,
+                                                    x + "diffuseTransmissionColorFactor", 0.0, 1.0));
+      m.diffuse_transmission_color_texture = texture_from_value(ctx, elem, "diffuseTransmissionColorTexture", v);
     } else if (name == "ODRAZ_materials_bsdf") {
       read_lobe(ctx, elem, g, &m);
     } else {

@@ -97,6 +97,22 @@ struct Material {
   TextureRef anisotropy_texture;  // RG = direction in tangent space, B = strength
   // KHR_materials_dispersion (Abbe-style coefficient, 0 = none)
   float dispersion = 0.0f;
+  // KHR_materials_clearcoat (a GGX coat of IOR 1.5 over the material)
+  float clearcoat = 0.0f;            // clearcoatFactor (0 = no coat)
+  TextureRef clearcoat_texture;      // R
+  float clearcoat_roughness = 0.0f;  // clearcoatRoughnessFactor
+  TextureRef clearcoat_roughness_texture;  // G
+  TextureRef clearcoat_normal_texture;     // scale = clearcoatNormalTexture.scale
+  // KHR_materials_sheen (Charlie sheen over the material; black = none)
+  Spectrum sheen_color{0.0f};        // sheenColorFactor (linear)
+  TextureRef sheen_color_texture;    // RGB, sRGB
+  float sheen_roughness = 0.0f;      // sheenRoughnessFactor
+  TextureRef sheen_roughness_texture;  // A
+  // KHR_materials_diffuse_transmission (thin Lambertian transmission)
+  float diffuse_transmission = 0.0f;            // diffuseTransmissionFactor
+  TextureRef diffuse_transmission_texture;      // A
+  Spectrum diffuse_transmission_color{1.0f};    // diffuseTransmissionColorFactor (linear)
+  TextureRef diffuse_transmission_color_texture;  // RGB, sRGB
   // ODRAZ_materials_bsdf: when `lobe` is non-empty it replaces the core
   // material (emission and normal map still apply).
   std::string lobe;
