@@ -37,6 +37,9 @@ std::string material_model(const Material& m) {
   if (m.transmission > 0.0f) add(m.has_volume ? "transmission, volume" : "transmission, thin-walled");
   if (m.anisotropy_strength > 0.0f) add("anisotropy");
   if (m.dispersion > 0.0f) add("dispersion");
+  if (m.clearcoat > 0.0f) add("clearcoat");
+  if (m.sheen_color != Spectrum(0.0f)) add("sheen");
+  if (m.diffuse_transmission > 0.0f) add("diffuse transmission");
   for (const std::string& e : m.extensions) {
     if (e == "KHR_materials_specular") add("specular");
     if (e == "KHR_materials_ior") add(("ior " + fmt(m.ior)).c_str());
