@@ -26,6 +26,12 @@
 //     the base colour: PassThrough (a delta along -wo) when roughness == 0,
 //     else ThinRoughTransmission (the GGX lobe of the same alpha mirrored
 //     through the surface, so the pass-through is blurred by roughness).
+// Layers (KHR_materials_clearcoat over KHR_materials_sheen over all of the
+// above): Bsdf::add_layer; each scales what lies below by
+// min(1 - E(wo), 1 - E(wi)) of its albedo (odraz/lobes/layered.h). The coat
+// is Clearcoat (its own roughness and normal map, CoatComponent), the sheen
+// Sheen ("Charlie"). KHR_materials_diffuse_transmission turns the Lambert
+// base into DiffuseTransmission (thin; the material is then transmissive).
 // ODRAZ_materials_bsdf: the named library lobe with its parameters
 // (odraz/lobe_factory.h), in place of the core model; emission and the
 // normal map still apply. Lobe "measured" reads its table from "file" (a

@@ -8,7 +8,7 @@
 //   smooth (alpha < kSmoothAlpha): c F(cos_o; eta) delta(wi - mirror(wo)) / |cos_i|
 //   F: the exact unpolarised dielectric Fresnel (glTF writes Schlick's
 //   0.04 + 0.96 (1 - cos)^5 of the same IOR; the exact curve is what a
-//   varnish of IOR 1.5 reflects, within 0.6 % absolute of Schlick's).
+//   varnish of IOR 1.5 reflects; they differ by up to 0.036 at 85 degrees).
 //   Layer albedo (for the albedo scaling of the layers below):
 //     E_coat(mu) = c integral f_coat / c |cos_i| dwi
 //                = c F(mu; eta)                      smooth
