@@ -62,6 +62,19 @@ std::string parameters_text(const L& l) {
     add("rho", spectrum_text(l.rho()));
     add("eta", number_text(l.eta()));
     add("model", to_string(l.model()));
+  } else if constexpr (std::is_same_v<L, ClearcoatOverLambert>) {
+    add("factor", number_text(l.top.factor));
+    add("roughness", number_text(l.top.roughness));
+    add("eta", number_text(l.top.eta));
+    add("rho", spectrum_text(l.base.rho));
+  } else if constexpr (std::is_same_v<L, SheenOverLambert>) {
+    add("color", spectrum_text(l.top.color));
+    add("roughness", number_text(l.top.roughness));
+    add("rho", spectrum_text(l.base.rho));
+  } else if constexpr (std::is_same_v<L, DiffuseTransmission>) {
+    add("rho_r", spectrum_text(l.rho_r));
+    add("rho_t", spectrum_text(l.rho_t));
+    add("transmission", number_text(l.transmission));
   } else {
     if constexpr (requires { { l.rho } -> std::same_as<const Spectrum&>; }) add("rho", spectrum_text(l.rho));
     if constexpr (requires { { l.rho_d } -> std::same_as<const Spectrum&>; }) add("rho_d", spectrum_text(l.rho_d));

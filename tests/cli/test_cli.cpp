@@ -542,6 +542,19 @@ TEST_F(Cli, BsdfModifiedPhongOverUnitEnergyIsExit2) {
   EXPECT_NE(r.err.find("rho_d + rho_s"), std::string::npos) << r.describe();
 }
 
+// The KHR layer lobes print the parameters they used and refuse bad ones.
+TEST_F(Cli, BsdfLayerLobesPrintTheirParameters) {
+  const RunResult c = run({"bsdf", "clearcoat", "--roughness", "0", "--rho", "1", "--samples", "4096"});
+  EXPECT_EQ(c.exit_code, 0) << c.describe();
+  EXPECT_NE(c.out.find("parameters: factor=1 roughness=0 eta=1.5 rho=1"), std::string::npos) << c.describe();
+  const RunResult s = run({"bsdf", "sheen", "--color", "0.5", "--samples", "4096"});
+  EXPECT_EQ(s.exit_code, 0) << s.describe();
+  EXPECT_NE(s.out.find("parameters: color=0.5 roughness=0.5 rho=0.5"), std::string::npos) << s.describe();
+  const RunResult d = run({"bsdf", "diffuse-transmission", "--transmission", "2"});
+  EXPECT_EQ(d.exit_code, 2) << d.describe();
+  EXPECT_NE(d.err.find("transmission"), std::string::npos) << d.describe();
+}
+
 TEST_F(Cli, BsdfUnknownLobeIsExit2) {
   const RunResult r = run({"bsdf", "glitter"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
