@@ -37,7 +37,8 @@ namespace odraz {
 // F(wo.m) G(wo, wi) / G1(wo) over kSamples lattice points (the weights of
 // TorranceSparrow::sample()). Node error <= 4e-4 against 32768-point
 // estimates (measured on every fourth node, eta 1.5). Built at first use per
-// eta (~0.2 s in a release build), cached for the process.
+// eta (2M visible-normal samples, measured 1.3 s in a release build on the
+// shared 2-core test machine at load 9), cached for the process.
 class ClearcoatAlbedoTable : public AlbedoTable {
  public:
   static constexpr int kSamples = 2048;

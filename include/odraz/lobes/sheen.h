@@ -125,7 +125,9 @@ static_assert(Lobe<Sheen>);
 // the estimator averages 2 pi f(wo, wi) cos_i over the hemisphere on
 // kSamples lattice points mapped uniformly (the lobe's own sampler). Node
 // error <= 2e-4 against 32768-point estimates (every fourth node); built at
-// first use (~40 ms in a release build) for the process.
+// first use for the process: 4.2M evaluations of the lobe, measured 2.6 s
+// in a release build on the shared 2-core test machine at load 9 (the
+// renderer builds it only when a material has a sheen).
 class SheenAlbedoTable {
  public:
   static constexpr int kMu = 64, kRough = 32;
