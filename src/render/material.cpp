@@ -555,7 +555,7 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
       // KHR_materials_clearcoat: the coat's own tangent-space normal map,
       // read as normalTexture is (it perturbs the surface normal, not the
       // base's normal-mapped one).
-      const glm::vec4 c = textures_.lookup(m.clearcoat_normal_texture, sp.uv, false);
+      const glm::vec4 c = textures_.lookup(m.clearcoat_normal_texture, sp, false);
       const float sc = m.clearcoat_normal_texture.scale;
       coat_n = safe_normalize(t * ((2.0f * c.r - 1.0f) * sc) + b * ((2.0f * c.g - 1.0f) * sc) + n * (2.0f * c.b - 1.0f), n);
     }
@@ -638,8 +638,8 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   if (e.coat) {
     CoatComponent cc;
     float c = m.clearcoat, cr = m.clearcoat_roughness;
-    if (m.clearcoat_texture.valid()) c *= textures_.lookup(m.clearcoat_texture, sp.uv, false).r;
-    if (m.clearcoat_roughness_texture.valid()) cr *= textures_.lookup(m.clearcoat_roughness_texture, sp.uv, false).g;
+    if (m.clearcoat_texture.valid()) c *= textures_.lookup(m.clearcoat_texture, sp, false).r;
+    if (m.clearcoat_roughness_texture.valid()) cr *= textures_.lookup(m.clearcoat_roughness_texture, sp, false).g;
     cc.lobe.factor = clamp01(c);
     cc.lobe.roughness = clamp01(cr);
     if (coat_n != Vec3(0.0f) && coat_n != ns) {
@@ -651,10 +651,10 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   if (e.sheen) {
     Sheen sh;
     sh.color = m.sheen_color;
-    if (m.sheen_color_texture.valid()) sh.color *= rgb(textures_.lookup(m.sheen_color_texture, sp.uv, true));
+    if (m.sheen_color_texture.valid()) sh.color *= rgb(textures_.lookup(m.sheen_color_texture, sp, true));
     sh.color = clamp01(sh.color);
     sh.roughness = m.sheen_roughness;
-    if (m.sheen_roughness_texture.valid()) sh.roughness *= textures_.lookup(m.sheen_roughness_texture, sp.uv, false).a;
+    if (m.sheen_roughness_texture.valid()) sh.roughness *= textures_.lookup(m.sheen_roughness_texture, sp, false).a;
     sh.roughness = clamp01(sh.roughness);
     out->add_layer(sh, sh.layer_albedo(wo_local.z), wo_local);
   }
@@ -703,10 +703,10 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
       dt.rho_r = base;
       dt.rho_t = m.diffuse_transmission_color;
       if (m.diffuse_transmission_color_texture.valid())
-        dt.rho_t *= rgb(textures_.lookup(m.diffuse_transmission_color_texture, sp.uv, true));
+        dt.rho_t *= rgb(textures_.lookup(m.diffuse_transmission_color_texture, sp, true));
       dt.rho_t = clamp01(dt.rho_t);
       float t = m.diffuse_transmission;
-      if (m.diffuse_transmission_texture.valid()) t *= textures_.lookup(m.diffuse_transmission_texture, sp.uv, false).a;
+      if (m.diffuse_transmission_texture.valid()) t *= textures_.lookup(m.diffuse_transmission_texture, sp, false).a;
       dt.transmission = clamp01(t);
       out->add(dt, w_diffuse, average(w_diffuse * dt.albedo(wo_local)));
     } else {

@@ -51,9 +51,7 @@ Textures::Textures(const scene::Scene& scene) {
     if (r.valid() && size_t(r.image) < n) colour[size_t(r.image)] = true;
   };
   for (const scene::Material& m : scene.materials) {
-    mark(m.base_color_texture);
-    mark(m.emissive_texture);
-    mark(m.specular_color_texture);
+    for (const scene::TextureRef* r : m.srgb_textures()) mark(*r);
   }
   auto mean_lum = [](const float* t, int w, int h, int c) {
     if (w <= 0 || h <= 0 || c <= 0) return 1.0f;

@@ -5,7 +5,7 @@
 // repeat) and bilinear (or nearest) filtering with texel centres at
 // ((i + 0.5) / w, (j + 0.5) / h); glTF's uv (0, 0) is the top-left corner of
 // the image, whose first row is the top one, so row j = v h.
-// Colour roles (base colour, emissive, specular colour) are sRGB-encoded in
+// Colour roles (scene::Material::srgb_textures()) are sRGB-encoded in
 // glTF: their images are decoded to linear once, when the Textures object is
 // built, and filtering happens on linear values (alpha stays linear).
 //

@@ -128,6 +128,13 @@ struct Material {
   // Which glTF extensions this material used (for `odraz info`), e.g.
   // "KHR_materials_transmission".
   std::vector<std::string> extensions;
+
+  // The textures glTF stores sRGB-encoded (colour roles: decoded to linear
+  // before filtering, render/texture.h); every other texture is linear.
+  std::array<const TextureRef*, 5> srgb_textures() const {
+    return {&base_color_texture, &emissive_texture, &specular_color_texture, &sheen_color_texture,
+            &diffuse_transmission_color_texture};
+  }
 };
 
 // ---- geometry ---------------------------------------------------------------
