@@ -782,6 +782,9 @@ SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangen
       sp.uv[k] = Vec2(uv);
     }
   }
+  if (prim.colors.size() == nv)
+    sp.color = Vec4(b0 * glm::dvec4(prim.colors[i0]) + b1 * glm::dvec4(prim.colors[i1]) +
+                    b2 * glm::dvec4(prim.colors[i2]));
   sp.material = prim.material;
   sp.front_face = glm::dot(ray.direction, sp.geometric_normal) < 0.0f;
   return sp;

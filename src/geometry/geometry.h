@@ -49,6 +49,7 @@ struct SurfacePoint {
   // w == 0: none available.
   Vec4 tangent{0.0f};
   Vec2 uv[2]{};
+  Vec4 color{1.0f};                         // COLOR_0 interpolated (RGBA, linear); 1 without it
   float area = 0.0f;                        // triangle area in world units
   int material = -1;
   bool front_face = true;                   // ray arrived on the side the geometric normal faces

@@ -331,8 +331,8 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
   entries_.reserve(scene.materials.size());
   for (size_t i = 0; i < scene.materials.size(); ++i) entries_.push_back(make_entry(scene.materials[i], int(i)));
   default_ = make_entry(scene::Material{}, -1);
-  fast_.push_back({default_.info.lambert_rho, default_.info.emissive});
-  for (const Entry& e : entries_) fast_.push_back({e.info.lambert_rho, e.info.emissive});
+  fast_.push_back({default_.info.lambert_rho, default_.info.emissive, !default_.info.custom});
+  for (const Entry& e : entries_) fast_.push_back({e.info.lambert_rho, e.info.emissive, !e.info.custom});
   // Build the albedo table now (not in the middle of the first render pass),
   // if some primitive uses a glTF core material with a specular layer (the
   // only users of the table; an all-Lambert scene never builds it).
@@ -396,6 +396,7 @@ float Materials::opacity(const geometry::SurfacePoint& sp) const {
   if (!e.info.alpha_tested) return 1.0f;
   float a = e.m.alpha;
   if (e.m.base_color_texture.valid()) a *= textures_.lookup(e.m.base_color_texture, sp.uv, true).a;
+  if (!e.info.custom) a *= sp.color.a;  // COLOR_0's alpha (core glTF)
   if (e.m.alpha_mode == scene::AlphaMode::Mask) return a >= e.m.alpha_cutoff ? 1.0f : 0.0f;
   return clamp01(a);
 }
@@ -526,7 +527,7 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   // ---- glTF core ----
   Spectrum base = m.base_color;
   if (m.base_color_texture.valid()) base *= rgb(textures_.lookup(m.base_color_texture, sp.uv, true));
-  base = clamp01(base);
+  base = clamp01(base * rgb(sp.color));  // COLOR_0 multiplies the base colour (core glTF)
   float metallic = m.metallic;
   if (m.metallic_roughness_texture.valid()) metallic *= textures_.lookup(m.metallic_roughness_texture, sp.uv, false).b;
   metallic = clamp01(metallic);

@@ -244,7 +244,8 @@ struct MaterialInfo {
   bool anisotropic = false;         // azimuth-dependent lobe (needs the tangent frame)
   bool normal_mapped = false;       // a normal texture
   // Exactly Lambert(lambert_rho) everywhere, rho constant (no texture, normal
-  // map or alpha): the specialised kernels evaluate rho / pi directly.
+  // map or alpha) up to the COLOR_0 vertex colour of a core material: the
+  // specialised kernels evaluate rho x COLOR_0 / pi directly.
   bool lambert = false;
   Spectrum lambert_rho{0.0f};
 };
@@ -382,7 +383,10 @@ class Materials {
     if (!(glm::dot(wo, ns) * glm::dot(wo, ng) > 0.0f)) ns = ng;
     out->ng = ng;
     out->frame = Frame::from_normal(ns);
-    out->rho = fast_[fast_index(sp.material)].rho;
+    const Fast& f = fast_[fast_index(sp.material)];
+    // COLOR_0 multiplies a core material's base colour (as in bsdf()).
+    // (The loader guarantees finite colours; clamped to [0, 1] as the base colour is.)
+    out->rho = f.vertex_color ? glm::clamp(f.rho * Spectrum(sp.color), Spectrum(0.0f), Spectrum(1.0f)) : f.rho;
   }
 
  private:
@@ -404,6 +408,7 @@ class Materials {
   struct Fast {
     Spectrum rho{0.0f};  // lambert_rho
     bool emissive = false;
+    bool vertex_color = false;  // rho is multiplied by COLOR_0 (core glTF materials; not ODRAZ_materials_bsdf)
   };
   size_t fast_index(int material) const {
     return material < 0 || size_t(material) + 1 >= fast_.size() ? 0 : size_t(material) + 1;

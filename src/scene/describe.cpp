@@ -49,9 +49,13 @@ std::string describe(const Scene& s) {
   std::ostringstream os;
   os << "source: " << s.source_path << "\n";
   os << "scene: " << s.scene_index << (s.name.empty() ? "" : " \"" + s.name + "\"") << "\n";
-  size_t prims = 0;
-  for (const Mesh& m : s.meshes) prims += m.primitives.size();
-  os << "meshes: " << s.meshes.size() << " (" << prims << " primitives)\n";
+  size_t prims = 0, colored = 0;
+  for (const Mesh& m : s.meshes) {
+    prims += m.primitives.size();
+    for (const Primitive& p : m.primitives) colored += p.colors.empty() ? 0 : 1;
+  }
+  os << "meshes: " << s.meshes.size() << " (" << prims << " primitives"
+     << (colored ? ", " + std::to_string(colored) + " with COLOR_0 vertex colours" : "") << ")\n";
   os << "triangles: " << s.unique_triangle_count() << " unique, " << s.instanced_triangle_count() << " instanced\n";
   os << "instances: " << s.instances.size() << "\n";
   os << "images: " << s.images.size() << "\n";

@@ -328,6 +328,36 @@ bool read_attribute(LoadContext& ctx, const tinygltf::Primitive& p, const std::s
   return true;
 }
 
+// COLOR_0 (core glTF): VEC3 or VEC4 of FLOAT, or of normalised UNSIGNED_BYTE
+// or UNSIGNED_SHORT (c / 255, c / 65535); alpha 1 for VEC3. Anything else
+// is refused naming the accessor (the spec allows only these).
+void read_colors(LoadContext& ctx, const tinygltf::Primitive& p, size_t count, const std::string& prim_elem,
+                 std::vector<Vec4>* out) {
+  auto it = p.attributes.find("COLOR_0");
+  if (it == p.attributes.end()) return;
+  const std::string role = "COLOR_0 of " + prim_elem;
+  if (it->second >= 0 && size_t(it->second) < ctx.model->accessors.size()) {
+    const auto& acc = ctx.model->accessors[size_t(it->second)];
+    const std::string elem = element_name("accessor", it->second, acc.name) + " (" + role + ")";
+    if (acc.type != TINYGLTF_TYPE_VEC3 && acc.type != TINYGLTF_TYPE_VEC4)
+      ctx.fail(elem, std::string("must be VEC3 or VEC4 (got ") + type_name(acc.type) + ")");
+    const int ct = acc.componentType;
+    const bool ok = ct == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                    (acc.normalized && (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                        ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
+    if (!ok)
+      ctx.fail(elem, std::string("must be FLOAT, or UNSIGNED_BYTE or UNSIGNED_SHORT with \"normalized\": true (got ") +
+                         component_name(ct) + (acc.normalized ? ", normalized" : "") + ")");
+  }
+  const FloatArray a = read_float_accessor(ctx, it->second, role);
+  if (a.count != count)
+    ctx.fail(prim_elem, "COLOR_0 has " + std::to_string(a.count) + " elements but POSITION has " +
+                            std::to_string(count));
+  out->assign(a.count, Vec4(1.0f));
+  for (size_t i = 0; i < a.count; ++i)
+    for (int c = 0; c < a.components; ++c) (*out)[i][c] = a.values[i * size_t(a.components) + size_t(c)];
+}
+
 template <class V, int N>
 std::vector<V> to_vectors(const FloatArray& a) {
   std::vector<V> out(a.count);
@@ -399,6 +429,7 @@ int convert_mesh(LoadContext& ctx, int index) {
     for (int t = 0; t < 2; ++t)
       if (read_attribute(ctx, gp, "TEXCOORD_" + std::to_string(t), TINYGLTF_TYPE_VEC2, nv, prim_elem, &a))
         prim.texcoords[t] = to_vectors<Vec2, 2>(a);
+    read_colors(ctx, gp, nv, prim_elem, &prim.colors);
 
     std::vector<uint32_t> seq;
     if (gp.indices >= 0) {

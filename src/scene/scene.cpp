@@ -26,6 +26,8 @@ uint64_t Scene::content_hash() const {
       h = hash_vector(p.tangents, h);
       h = hash_vector(p.texcoords[0], h);
       h = hash_vector(p.texcoords[1], h);
+      // (Only when present, so scenes without COLOR_0 keep their hashes.)
+      if (!p.colors.empty()) h = hash_vector(p.colors, h);
       h = hash_vector(p.indices, h);
       h = fnv1a(&p.material, sizeof p.material, h);
     }

@@ -113,6 +113,10 @@ struct Primitive {
   std::vector<Vec3> normals;      // empty: flat shading from the geometric normal
   std::vector<Vec4> tangents;     // empty: generated when a material needs them
   std::vector<Vec2> texcoords[2]; // TEXCOORD_0, TEXCOORD_1 (empty when absent)
+  // COLOR_0 as linear RGBA (a VEC3 accessor gives alpha 1; normalised
+  // integers read as c / (2^b - 1)); empty when absent, which means
+  // (1, 1, 1, 1). Core glTF multiplies the base colour and alpha by it.
+  std::vector<Vec4> colors;
   std::vector<uint32_t> indices;  // 3 per triangle
   int material = -1;              // -1: the default material (white Lambert-like core PBR)
   size_t triangle_count() const { return indices.size() / 3; }

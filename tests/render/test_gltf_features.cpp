@@ -1,0 +1,259 @@
+// tests/render/test_gltf_features.cpp: core glTF and KHR features that real
+// files use, each loaded from a small glTF written by the test and rendered
+// with an analytic expectation:
+//   COLOR_0 vertex colours (every component type; base colour and alpha),
+// Scenes: a 2 x 2 quad in z = 0 facing +z, seen by an orthographic camera
+// that it fills, under the default white sky of radiance 1 (no light in the
+// file). A Lambert surface of albedo rho then renders exactly rho: cosine
+// sampling gives every path the weight rho, and every bounced ray escapes to
+// the sky (the quad is flat), so the pixel values carry no noise; tolerances
+// are float rounding (1e-5) unless a test says otherwise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "render/gltf_test_util.h"
+#include "render/render_test_util.h"
+#include "scene/gltf_loader.h"
+
+namespace {
+
+using namespace odraz;
+using scene::Vec4;
+using gltf_test::Doc;
+using gltf_test::TempDir;
+namespace fs = std::filesystem;
+
+std::string error_of(const std::string& path) {
+  try {
+    scene::load_gltf(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << path << " loaded, but should have been refused";
+  return {};
+}
+
+// The quad (vertices (-1,-1), (1,-1), (-1,1), (1,1)), its `attributes` JSON
+// after POSITION (e.g. ",\"COLOR_0\":3"), material 0 given by `material`, and
+// an orthographic camera 2 m in front filling the image with the quad's
+// middle (xmag = ymag = 0.9).
+struct QuadDoc {
+  Doc d;
+  int pos = -1;
+  explicit QuadDoc(const std::string& material) {
+    pos = d.floats({-1, -1, 0, 1, -1, 0, -1, 1, 0, 1, 1, 0}, "VEC3");
+    if (!material.empty()) d.add(d.materials, material);
+    d.add(d.cameras, R"({"type":"orthographic","orthographic":{"xmag":0.9,"ymag":0.9,"znear":0.01,"zfar":10}})");
+  }
+  // Finishes the document: the mesh with `extra_attributes`, two nodes.
+  std::string write(TempDir& dir, const std::string& extra_attributes, const std::string& name = "q.gltf",
+                    const std::string& primitive_extra = "") {
+    const int idx = d.indices_u32({0, 1, 2, 2, 1, 3});
+    d.add(d.meshes, "{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) + extra_attributes +
+                        "},\"indices\":" + std::to_string(idx) + (d.materials.empty() ? "" : ",\"material\":0") +
+                        primitive_extra + "}]}");
+    d.add(d.nodes, "{\"mesh\":0}");
+    d.add(d.nodes, "{\"camera\":0,\"translation\":[0,0,2]}");
+    d.scenes = {"{\"nodes\":[0,1]}"};
+    gltf_test::write_file(dir.path / name, d.json());
+    return dir.file(name);
+  }
+};
+
+const char* kWhiteLambert = R"({"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1],"metallicFactor":0},
+    "extensions":{"KHR_materials_specular":{"specularFactor":0}}})";
+
+render_test::Rendered render_file(const std::string& path, int spp = 4, uint64_t seed = 7) {
+  const scene::Scene sc = scene::load_gltf(path);
+  return render_test::render_scene(sc, render_test::settings_with_variance(8, 8, spp, seed));
+}
+
+// Every pixel's channel c within tol(x, y, c) of expect(x, y, c).
+template <class Expect, class Tol>
+int count_off(const render_test::Rendered& r, Expect expect, Tol tol) {
+  int bad = 0;
+  for (int y = 0; y < r.h(); ++y)
+    for (int x = 0; x < r.w(); ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float v = r.value(x, y, c), e = expect(x, y, c), t = tol(x, y, c);
+        if (!(std::abs(v - e) <= t) && bad++ < 6)
+          ADD_FAILURE() << "pixel (" << x << ", " << y << ") channel " << c << " = " << v << ", expected " << e
+                        << " +- " << t;
+      }
+  return bad;
+}
+
+int count_off_const(const render_test::Rendered& r, Spectrum expect, float tol = 1e-5f) {
+  return count_off(r, [&](int, int, int c) { return expect[c]; }, [&](int, int, int) { return tol; });
+}
+
+// =============================================================================
+// COLOR_0
+// =============================================================================
+TEST(VertexColors, EveryComponentTypeLoads) {
+  TempDir dir;
+  struct Case {
+    const char* what;
+    int type;
+    const char* vec;
+    bool normalized;
+    std::string bytes;
+    Vec4 v1;  // the expected second vertex
+  };
+  const std::vector<Case> cases = {
+      {"float VEC3", gltf_test::kFloat, "VEC3", false,
+       gltf_test::bytes_of(std::vector<float>{1, 0, 0, 0.25f, 0.5f, 0.75f, 0, 0, 1, 1, 1, 1}), {0.25f, 0.5f, 0.75f, 1}},
+      {"float VEC4", gltf_test::kFloat, "VEC4", false,
+       gltf_test::bytes_of(std::vector<float>{1, 0, 0, 1, 0.25f, 0.5f, 0.75f, 0.5f, 0, 0, 1, 1, 1, 1, 1, 1}),
+       {0.25f, 0.5f, 0.75f, 0.5f}},
+      {"unsigned byte VEC4", gltf_test::kUByte, "VEC4", true,
+       gltf_test::bytes_of(std::vector<uint8_t>{255, 0, 0, 255, 51, 102, 153, 204, 0, 0, 255, 255, 255, 255, 255, 255}),
+       {0.2f, 0.4f, 0.6f, 0.8f}},
+      {"unsigned byte VEC3", gltf_test::kUByte, "VEC3", true,
+       gltf_test::bytes_of(std::vector<uint8_t>{255, 0, 0, 51, 102, 153, 0, 0, 255, 255, 255, 255}),
+       {0.2f, 0.4f, 0.6f, 1.0f}},
+      {"unsigned short VEC3", gltf_test::kUShort, "VEC3", true,
+       gltf_test::bytes_of(std::vector<uint16_t>{65535, 0, 0, 13107, 26214, 39321, 0, 0, 65535, 65535, 65535, 65535}),
+       {0.2f, 0.4f, 0.6f, 1.0f}},
+      {"unsigned short VEC4", gltf_test::kUShort, "VEC4", true,
+       gltf_test::bytes_of(std::vector<uint16_t>{65535, 0, 0, 65535, 13107, 26214, 39321, 52428, 0, 0, 65535, 65535,
+                                                 65535, 65535, 65535, 65535}),
+       {0.2f, 0.4f, 0.6f, 0.8f}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    QuadDoc q(kWhiteLambert);
+    const int col = q.d.accessor(q.d.view(c.bytes), c.type, 4, c.vec, 0, c.normalized);
+    const scene::Scene sc = scene::load_gltf(q.write(dir, ",\"COLOR_0\":" + std::to_string(col)));
+    const auto& colors = sc.meshes.at(0).primitives.at(0).colors;
+    ASSERT_EQ(colors.size(), 4u);
+    EXPECT_EQ(colors[0], Vec4(1, 0, 0, 1));
+    // Normalised integers: c / 255 or c / 65535 exactly as float division.
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(colors[1][k], c.v1[k], 1e-6f) << "component " << k;
+    EXPECT_EQ(colors[3], Vec4(1.0f));
+  }
+  // Without COLOR_0: no colours (which means white).
+  QuadDoc q(kWhiteLambert);
+  EXPECT_TRUE(scene::load_gltf(q.write(dir, "")).meshes[0].primitives[0].colors.empty());
+}
+
+TEST(VertexColors, WrongTypesAreRefusedNamingTheAccessor) {
+  TempDir dir;
+  {  // integers must be normalized
+    QuadDoc q(kWhiteLambert);
+    const int col = q.d.accessor(q.d.view(std::string(16, '\1')), gltf_test::kUByte, 4, "VEC4");
+    const std::string m = error_of(q.write(dir, ",\"COLOR_0\":" + std::to_string(col), "a.gltf"));
+    EXPECT_NE(m.find("a.gltf: accessor 1 (COLOR_0 of mesh 0 primitive 0): must be FLOAT, or UNSIGNED_BYTE"),
+              std::string::npos) << m;
+  }
+  {  // VEC2 is no colour
+    QuadDoc q(kWhiteLambert);
+    const int col = q.d.floats({1, 0, 1, 0, 1, 0, 1, 0}, "VEC2");
+    const std::string m = error_of(q.write(dir, ",\"COLOR_0\":" + std::to_string(col), "b.gltf"));
+    EXPECT_NE(m.find("(COLOR_0 of mesh 0 primitive 0): must be VEC3 or VEC4 (got VEC2)"), std::string::npos) << m;
+  }
+  {  // signed bytes are not a colour type
+    QuadDoc q(kWhiteLambert);
+    const int col = q.d.accessor(q.d.view(std::string(12, '\1')), gltf_test::kByte, 4, "VEC3", 0, true);
+    const std::string m = error_of(q.write(dir, ",\"COLOR_0\":" + std::to_string(col), "c.gltf"));
+    EXPECT_NE(m.find("(got BYTE, normalized)"), std::string::npos) << m;
+  }
+  {  // one colour per vertex
+    QuadDoc q(kWhiteLambert);
+    const int col = q.d.floats({1, 0, 0, 1, 0, 0, 1, 0, 0}, "VEC3");
+    const std::string m = error_of(q.write(dir, ",\"COLOR_0\":" + std::to_string(col), "d.gltf"));
+    EXPECT_NE(m.find("COLOR_0 has 3 elements but POSITION has 4"), std::string::npos) << m;
+  }
+}
+
+// A white Lambert quad with red vertices renders red, exactly: rho = white
+// x COLOR_0 = (1, 0, 0), through the uniform-sky Lambert kernel (which reads
+// the vertex colour in LambertBsdf).
+TEST(VertexColors, RedVerticesOnAWhiteMaterialRenderRed) {
+  TempDir dir;
+  QuadDoc q(kWhiteLambert);
+  // All four vertices (255, 0, 0, 255), normalised unsigned bytes.
+  std::vector<uint8_t> red;
+  for (int k = 0; k < 4; ++k) red.insert(red.end(), {255, 0, 0, 255});
+  const int col = q.d.accessor(q.d.view(gltf_test::bytes_of(red)), gltf_test::kUByte, 4, "VEC4", 0, true);
+  const render_test::Rendered r = render_file(q.write(dir, ",\"COLOR_0\":" + std::to_string(col)));
+  EXPECT_TRUE(r.r.default_light_used);
+  EXPECT_EQ(r.r.kernel, render::KernelId::LambertSky);
+  EXPECT_EQ(count_off_const(r, Spectrum(1, 0, 0)), 0);
+}
+
+// Interpolated at the hit: red on the left edge, blue on the right, so
+// rho(x) = (1 - u, 0, u) with u = (x + 1) / 2 the quad's horizontal
+// coordinate. The pixel filter averages that linear function over a
+// symmetric footprint, whose mean is the value at the pixel centre; the
+// sample positions are random, so the tolerance is 5 sigma of the pixel's
+// reported standard error (64 samples) plus 1e-5.
+TEST(VertexColors, AreInterpolatedAcrossTheTriangle) {
+  TempDir dir;
+  QuadDoc q(kWhiteLambert);
+  const int col = q.d.floats({1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1}, "VEC3");
+  const render_test::Rendered r = render_file(q.write(dir, ",\"COLOR_0\":" + std::to_string(col)), 64);
+  auto u = [&](int x) { return ((2.0f * (float(x) + 0.5f) / float(r.w()) - 1.0f) * 0.9f + 1.0f) / 2.0f; };
+  EXPECT_EQ(count_off(
+                r, [&](int x, int, int c) { return c == 0 ? 1.0f - u(x) : c == 2 ? u(x) : 0.0f; },
+                [&](int x, int y, int c) { return 5.0f * r.sigma(x, y, c) + 1e-5f; }),
+            0);
+  // The gradient is really there (not a flat average).
+  EXPECT_GT(r.value(0, 4, 0), r.value(7, 4, 0) + 0.5f);
+}
+
+// The general path (a glossy dielectric, textured or not, so not the
+// Lambert kernels): white x red vertices renders as the red material without
+// vertex colours, sample for sample (same seed, same paths: base colours
+// equal bit for bit).
+TEST(VertexColors, MultiplyTheBaseColourOfAnyCoreMaterial) {
+  TempDir dir;
+  const std::string white = R"({"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1],"metallicFactor":0,
+      "roughnessFactor":0.4}})";
+  const std::string red = R"({"pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1],"metallicFactor":0,
+      "roughnessFactor":0.4}})";
+  QuadDoc a(white);
+  const int col = a.d.floats({1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0}, "VEC3");
+  const render_test::Rendered ra = render_file(a.write(dir, ",\"COLOR_0\":" + std::to_string(col), "a.gltf"), 16);
+  QuadDoc b(red);
+  const render_test::Rendered rb = render_file(b.write(dir, "", "b.gltf"), 16);
+  EXPECT_NE(ra.r.kernel, render::KernelId::LambertSky);
+  EXPECT_EQ(count_off(
+                ra, [&](int x, int y, int c) { return rb.value(x, y, c); }, [](int, int, int) { return 1e-6f; }),
+            0);
+  // And it is red: R near 1 (the white furnace of the red channel), G and B
+  // only the dielectric's specular reflection (E_spec < 0.15).
+  EXPECT_NEAR(ra.value(4, 4, 0), 1.0f, 0.05f);
+  EXPECT_LT(ra.value(4, 4, 1), 0.15f);
+}
+
+// Alpha: COLOR_0's alpha multiplies baseColorFactor.a. MASK with cutoff 0.5:
+// vertex alpha 0.25 hides the quad (the sky, 1, shows), 0.75 keeps it. An
+// alpha-tested scene runs the general kernel, whose light sampling (MIS)
+// is noisy: 5 sigma of each pixel's standard error (64 samples) + 1e-5.
+TEST(VertexColors, AlphaMultipliesTheMaterialAlpha) {
+  TempDir dir;
+  const std::string mask = R"({"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1],"metallicFactor":0},
+      "alphaMode":"MASK","alphaCutoff":0.5,"extensions":{"KHR_materials_specular":{"specularFactor":0}}})";
+  for (float alpha : {0.25f, 0.75f}) {
+    SCOPED_TRACE(alpha);
+    QuadDoc q(mask);
+    std::vector<float> c;
+    for (int k = 0; k < 4; ++k) c.insert(c.end(), {1, 0, 0, alpha});
+    const int col = q.d.floats(c, "VEC4");
+    const render_test::Rendered r = render_file(
+        q.write(dir, ",\"COLOR_0\":" + std::to_string(col), "m" + std::to_string(int(alpha * 100)) + ".gltf"), 64);
+    const Spectrum expect = alpha < 0.5f ? Spectrum(1.0f) : Spectrum(1, 0, 0);
+    EXPECT_EQ(count_off(
+                  r, [&](int, int, int c) { return expect[c]; },
+                  [&](int x, int y, int c) { return 5.0f * r.sigma(x, y, c) + 1e-5f; }),
+              0);
+  }
+}
+
+}  // namespace
