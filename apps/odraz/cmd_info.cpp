@@ -17,7 +17,8 @@ namespace odraz::cli {
 int cmd_info(int argc, char** argv) {
   std::string path;
   scene::LoadOptions opt;
-  Command c("odraz info SCENE [--scene N]",
+  bool extensions = false;
+  Command c("odraz info SCENE [--scene N] | odraz info --extensions",
             "Lists the meshes, triangles (unique and instanced), instances, lights, materials and the\n"
             "lobes they map to, cameras and the bounds of a glTF 2.0 file (.gltf or .glb), and the\n"
             "effects the renderer simulates or skips for it (with reasons) and the kernel it picks\n"
@@ -32,7 +33,14 @@ int cmd_info(int argc, char** argv) {
          "photometric");
   c.flag("--no-default-light", &no_default_light,
          "analyse a scene with no light as dark, as `odraz render\n--no-default-light` renders it");
+  c.flag("--extensions", &extensions,
+         "list the glTF extensions odraz supports (those a file may\nlist in extensionsRequired), one a line, and exit");
   if (!c.parse(argc, argv, "expects exactly one SCENE file")) return 0;
+  if (extensions) {
+    if (!path.empty()) throw UsageError{"--extensions takes no SCENE"};
+    for (const std::string& e : scene::supported_required_extensions()) std::puts(e.c_str());
+    return 0;
+  }
   if (!light_units.empty()) {
     auto u = scene::parse_light_units(light_units);
     if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};

@@ -231,6 +231,15 @@ void for_each_sparse(LoadContext& ctx, const Layout& L, F&& f) {
 
 }  // namespace
 
+void check_index_view_stride(const LoadContext& ctx, const tinygltf::Accessor& a, const std::string& elem) {
+  if (a.bufferView < 0 || size_t(a.bufferView) >= ctx.model->bufferViews.size()) return;
+  const tinygltf::BufferView& v = ctx.model->bufferViews[size_t(a.bufferView)];
+  if (v.byteStride != 0)
+    ctx.fail(elem, "its buffer view " + std::to_string(a.bufferView) + " has byteStride " +
+                       std::to_string(v.byteStride) +
+                       ", which glTF allows only for vertex attributes, not indices (BUFFER_VIEW_INVALID_BYTE_STRIDE)");
+}
+
 ByteRange buffer_view_bytes(LoadContext& ctx, int index, const std::string& role) {
   const auto& views = ctx.model->bufferViews;
   if (index < 0 || size_t(index) >= views.size())
@@ -277,6 +286,7 @@ FloatArray read_float_accessor(LoadContext& ctx, int index, const std::string& r
 std::vector<uint32_t> read_index_accessor(LoadContext& ctx, int index, const std::string& role) {
   const Layout L = layout_of(ctx, index, role);
   if (L.ncomp != 1) ctx.fail(L.elem, std::string("indices must be SCALAR (got ") + type_name(L.acc->type) + ")");
+  check_index_view_stride(ctx, *L.acc, L.elem);
   if (!is_index_type(L.acc->componentType))
     ctx.fail(L.elem, std::string("indices must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT (got ") +
                          component_name(L.acc->componentType) + ")");

@@ -62,6 +62,9 @@ struct ByteRange {
   size_t size = 0;
 };
 ByteRange buffer_view_bytes(LoadContext& ctx, int buffer_view, const std::string& role);
+// Guard: an index accessor's buffer view must have no byteStride (glTF 2.0;
+// the validator's BUFFER_VIEW_INVALID_BYTE_STRIDE); fails naming `elem`.
+void check_index_view_stride(const LoadContext& ctx, const tinygltf::Accessor& a, const std::string& elem);
 
 // Returns the scene mesh index for glTF mesh `mesh` (converting it once).
 int convert_mesh(LoadContext& ctx, int mesh);
@@ -84,6 +87,25 @@ struct ValueReader {
   std::string string(const tinygltf::Value& obj, const char* key, const std::string& fallback,
                      const std::string& what) const;
 };
+
+// ---- diagnosis of refused files (gltf_diagnose.cpp) ---------------------------
+// A .glb container checked chunk by chunk (glTF 2.0 "Binary glTF Layout"):
+// problem is empty when it is well formed; json and bin are its chunks
+// (bin.data null without one); unknown_second: the chunk after the JSON one
+// has an unknown type (to be ignored, which tinygltf 2.7 does not do).
+struct GlbLayout {
+  std::string problem;
+  ByteRange json, bin;
+  bool unknown_second = false;
+};
+GlbLayout check_glb(const unsigned char* bytes, size_t size, bool magic);
+// The first problem of a glTF JSON document that tinygltf refused, in plain
+// words naming the element ("skin 0: the required property \"joints\" is
+// missing"), from the glTF 2.0 schema's required properties and the buffer
+// URI rule; empty when none is found.
+std::string diagnose_json(const std::string& text, bool glb);
+// nlohmann::json's exception text (tinygltf's err) as one plain sentence.
+std::string tidy_json_exception(const std::string& raw, const std::string& text);
 
 // Why a URI naming a file is refused in a scene loaded from memory with no
 // base folder (load_gltf_from_memory).

@@ -333,6 +333,7 @@ std::string shorten_data_uris(const std::string& s) {
 std::string tidy_tinygltf_message(const std::string& raw) {
   static const std::regex decode_fail(R"(Failed to decode 'uri' : (\S+) in Buffer)");
   static const std::regex not_found(R"(File not found : (.*))");
+  static const std::regex image_uri(R"(Failed to decode 'uri' for image\[(\d+)\] name = \[.*\])");
   static const std::regex mismatch(R"(File size mismatch : (.*), requestedBytes (\d+), but got (\d+))");
   std::string out;
   std::istringstream in(shorten_data_uris(raw));
@@ -341,6 +342,9 @@ std::string tidy_tinygltf_message(const std::string& raw) {
     line = std::regex_replace(line, decode_fail,
                               "a buffer's data: URI $1 is not valid base64 or its decoded size differs from its "
                               "byteLength");
+    line = std::regex_replace(line, image_uri,
+                              "image $1: its data: URI is not base64 of a media type tinygltf reads (image/png, "
+                              "image/jpeg, image/bmp, image/gif)");
     line = std::regex_replace(line, not_found, "buffer file \"$1\" not found beside the glTF file");
     line = std::regex_replace(line, mismatch, "buffer file $1 holds $3 bytes but the buffer declares byteLength $2");
     while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
@@ -419,6 +423,22 @@ int json_depth(const unsigned char* p, size_t n) {
   return max_depth;
 }
 
+// Why a required extension odraz lacks cannot be read and what to do, after
+// "is required by the file but": the decoders of compressed data are not
+// built in (re-export without the compression), others are just unsupported.
+std::string unsupported_advice(const std::string& e) {
+  if (e == "KHR_draco_mesh_compression")
+    return "odraz has no Draco decoder: re-export without mesh compression (Blender: glTF export, Data > "
+           "Compression off)";
+  if (e == "EXT_meshopt_compression")
+    return "odraz has no meshoptimizer decoder: re-export without it (e.g. gltfpack without -c)";
+  if (e == "KHR_texture_basisu")
+    return "odraz cannot decode KTX2/Basis Universal textures: re-export with PNG or JPEG textures";
+  if (e == "EXT_texture_webp")
+    return "odraz cannot decode WebP textures: re-export with PNG or JPEG ones (e.g. `gltf-transform png IN OUT`)";
+  return "odraz does not support it (`odraz info --extensions` lists those it does)";
+}
+
 void check_required_extensions(const LoadContext& ctx, const tinygltf::Model& m) {
   for (const std::string& e : m.extensionsRequired) {
     if (e.rfind("ODRAZ_", 0) == 0)
@@ -426,12 +446,8 @@ void check_required_extensions(const LoadContext& ctx, const tinygltf::Model& m)
                "the project extension \"" + e +
                    "\" must not be required (it is optional by design, so other viewers still show the "
                    "core glTF material); move it to extensionsUsed only");
-    if (!is_supported(e)) {
-      std::string list;
-      for (const auto& s : supported_required_extensions()) list += (list.empty() ? "" : ", ") + s;
-      ctx.fail("extensionsRequired", "extension \"" + e + "\" is required by the file but not supported by odraz "
-                                     "(supported: " + list + ")");
-    }
+    if (!is_supported(e))
+      ctx.fail("extensionsRequired", "extension \"" + e + "\" is required by the file, but " + unsupported_advice(e));
   }
 }
 
@@ -507,6 +523,10 @@ void check_references(const LoadContext& ctx, const tinygltf::Model& m) {
       for (const auto& target : p.targets)
         for (const auto& [name, acc] : target) check(acc, m.accessors.size(), ("accessor (morph " + name + ")").c_str(), e, false);
       check(p.indices, m.accessors.size(), "accessor (indices)", e);
+      if (p.indices >= 0)
+        detail::check_index_view_stride(ctx, m.accessors[size_t(p.indices)],
+                                        element_name("accessor", p.indices, m.accessors[size_t(p.indices)].name) +
+                                            " (indices of " + e + ")");
       check(p.material, m.materials.size(), "material", e);
     }
   }
@@ -966,16 +986,29 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
   const bool magic_glb = nbytes >= 4 && bytes[0] == 'g' && bytes[1] == 'l' && bytes[2] == 'T' && bytes[3] == 'F';
   const bool glb = magic_glb || src.glb_extension;
 
-  {
-    // The JSON text: the whole file, or a .glb's first chunk.
-    const unsigned char* json = bytes;
-    size_t json_size = nbytes;
-    if (glb && nbytes >= 20) {
-      uint32_t len = 0;
-      std::memcpy(&len, bytes + 12, 4);
-      json = bytes + 20;
-      json_size = std::min<size_t>(len, nbytes - 20);
+  // The JSON text: the whole file, or a .glb's JSON chunk (the container
+  // checked first, so that its faults are named in plain words).
+  const unsigned char* json = bytes;
+  size_t json_size = nbytes;
+  std::vector<unsigned char> canonical;  // a .glb without its ignorable unknown chunk
+  const unsigned char* tiny_bytes = bytes;
+  size_t tiny_size = nbytes;
+  if (glb) {
+    const detail::GlbLayout gl = detail::check_glb(bytes, nbytes, magic_glb);
+    if (!gl.problem.empty()) throw InputError(path + ": not a valid glTF binary (.glb): " + gl.problem);
+    json = gl.json.data;
+    json_size = gl.json.size;
+    if (gl.unknown_second && !gl.bin.data) {
+      // Unknown chunk types are to be ignored (glTF 2.0); tinygltf 2.7
+      // refuses one after the JSON chunk, so it is given header + JSON only.
+      const uint32_t total = uint32_t(20 + json_size);
+      canonical.assign(bytes, bytes + 20 + json_size);
+      std::memcpy(canonical.data() + 8, &total, 4);
+      tiny_bytes = canonical.data();
+      tiny_size = canonical.size();
     }
+  }
+  {
     if (json_depth(json, json_size) > kMaxJsonDepth)
       throw InputError(path + ": the JSON is nested deeper than " + std::to_string(kMaxJsonDepth) +
                        " levels (glTF needs only a few)");
@@ -985,7 +1018,7 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
   std::string err, warn;
   bool ok = false;
   if (glb) {
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes, static_cast<unsigned int>(nbytes), base,
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, tiny_bytes, static_cast<unsigned int>(tiny_size), base,
                                      tinygltf::REQUIRE_VERSION);
   } else {
     ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes),
@@ -1007,6 +1040,12 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
     // The most useful explanation first: an unsupported required extension
     // (often the reason the rest does not parse), then a refused URI.
     check_required_extensions(ctx, model);
+    // Malformed JSON, then what the schema requires (tinygltf's own words
+    // are often "unknown error" or "JSON string too short."), then URIs.
+    const std::string text(reinterpret_cast<const char*>(json), json_size);
+    if (err.find("[json.exception.") != std::string::npos)
+      throw InputError(path + ": " + detail::tidy_json_exception(err, text));
+    if (const std::string why = detail::diagnose_json(text, glb); !why.empty()) throw InputError(path + ": " + why);
     if (!fst.violation.empty()) throw InputError(path + ": " + fst.violation);
     if (!fst.bad_data_uri.empty()) throw InputError(path + ": " + fst.bad_data_uri);
     throw InputError(path + ": not a valid glTF " + std::string(glb ? "binary (.glb)" : "file") + ": " +

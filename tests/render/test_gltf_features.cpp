@@ -257,3 +257,32 @@ TEST(VertexColors, AlphaMultipliesTheMaterialAlpha) {
 }
 
 }  // namespace
+
+namespace {
+
+const fs::path kSamples = fs::path(ODRAZ_SOURCE_DIR) / ".." / "shared" / "assets" / "gltf";
+
+// The Khronos VertexColorTest: its test row's COLOR_0 (float VEC4, 48
+// vertices) reaches the primitive: four vertices each of pure red, green and
+// blue (the quads behind the three test checkmarks), all opaque.
+TEST(VertexColors, KhronosVertexColorTestCarriesItsColours) {
+  const fs::path f = kSamples / "VertexColorTest" / "glTF" / "VertexColorTest.gltf";
+  if (!fs::exists(f)) GTEST_SKIP() << "no " << f << " (shared assets absent)";
+  const scene::Scene sc = scene::load_gltf(f.string());
+  size_t colored = 0, red = 0, green = 0, blue = 0;
+  for (const scene::Mesh& m : sc.meshes)
+    for (const scene::Primitive& p : m.primitives)
+      for (const Vec4& c : p.colors) {
+        ++colored;
+        EXPECT_EQ(c.a, 1.0f);
+        red += c == Vec4(1, 0, 0, 1);
+        green += c == Vec4(0, 1, 0, 1);
+        blue += c == Vec4(0, 0, 1, 1);
+      }
+  EXPECT_EQ(colored, 48u);
+  EXPECT_EQ(red, 4u);
+  EXPECT_EQ(green, 4u);
+  EXPECT_EQ(blue, 4u);
+}
+
+}  // namespace

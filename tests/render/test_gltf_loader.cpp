@@ -691,10 +691,12 @@ TEST_F(LoaderTest, EnvironmentExtension) {
 // Bad input: each an InputError naming the file and the element
 // =============================================================================
 TEST_F(LoaderTest, MalformedJson) {
-  EXPECT_NAMES(error_of_text("{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [ {"), "bad.gltf", "not a valid glTF");
-  EXPECT_NAMES(error_of_text("[1, 2, 3]"), "bad.gltf", "not a valid glTF");
+  EXPECT_NAMES(error_of_text("{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [ {"), "bad.gltf",
+               "the JSON is malformed: parse error at line 1, column 43");
+  EXPECT_NAMES(error_of_text("[1, 2, 3]"), "bad.gltf", "the JSON document is an array, not an object");
   EXPECT_NAMES(error_of_text(""), "bad.gltf", "empty");
-  EXPECT_NAMES(error_of_text("{\"asset\":{\"version\":\"2.0\"},\"x\":1e400}"), "bad.gltf", "not a valid glTF");
+  EXPECT_NAMES(error_of_text("{\"asset\":{\"version\":\"2.0\"},\"x\":1e400}"), "bad.gltf",
+               "the JSON number 1e400 at line 1, column 32 is too large for a double");
   EXPECT_NAMES(error_of_file(dir.file("does-not-exist.gltf")), "does-not-exist.gltf", "no such file");
 }
 

@@ -158,4 +158,48 @@ TEST(SharedAssets, EveryValidatorFileRendersOrIsRefused) {
   EXPECT_GE(expected_refusals, 20);
 }
 
+// The refusals issue 18 named, in plain words (tinygltf said "Invalid glTF
+// binary.", "JSON string too short.", "unknown error", or listed every
+// supported extension): each names the element and the cause.
+TEST(SharedAssets, ValidatorRefusalsSayWhatIsWrong) {
+  const fs::path root = kAssets / "gltf-invalid" / "test";
+  if (!fs::is_directory(root)) GTEST_SKIP() << "no validator files at " << root << " (shared assets absent)";
+  const std::vector<std::pair<std::string, std::string>> expect = {
+      {"base/data/glb/chunk_too_big.glb", "declares a total length of 13 bytes, too small"},
+      {"base/data/glb/empty_json_chunk.glb", "the JSON chunk is empty"},
+      {"base/data/glb/invalid_magic.glb", "does not start with the .glb magic \"glTF\""},
+      {"base/data/glb/only_bin_chunk.glb", "the first chunk is BIN, not JSON"},
+      {"base/data/glb/truncated_chunk_data.glb", "declares 48 bytes but the file holds only 47 (truncated)"},
+      {"base/data/glb/two_empty_json_chunks.glb", "the JSON chunk is empty"},
+      {"base/data/glb/two_valid_json_chunks.glb", "chunk 1 (at byte 48) is a second JSON chunk"},
+      {"base/data/glb/misplaced_bin_chunk.glb", "chunk 2 (at byte 88) is a BIN chunk out of place"},
+      {"base/data/glb/unknown_chunk.glb", "the first chunk is of unknown type 0x4E4B4E55, not JSON"},
+      {"base/data/glb/zero_length.glb", "declares a total length of 0 bytes"},
+      {"base/data/json/invalid_object.gltf", "the JSON document is an array, not an object"},
+      {"base/data/root/empty_object.gltf", "the required object \"asset\""},
+      {"base/data/root/invalid_array_elements.gltf", "materials[0] is not a JSON object"},
+      {"base/data/accessor/empty_object.gltf", "accessor 0: the required property \"componentType\" is missing"},
+      {"base/data/buffer/zero_bytelength.gltf", "buffer 0: it has no \"uri\""},
+      {"base/data/buffer/valid_placeholder.glb", "buffer 1: it has no \"uri\""},
+      {"base/data/root/undefined_used_extensions.gltf",
+       "extension \"KHR_extension\" is required by the file, but odraz does not support it (`odraz info --extensions`"},
+      {"ext/KHR_lights_punctual/data/light/empty_light_object.gltf",
+       "KHR_lights_punctual light 0: the required property \"type\" is missing"},
+      {"ext/KHR_lights_punctual/data/light/spot_light_without_spot_object.gltf", "a spot light needs its \"spot\""},
+  };
+  for (const auto& [rel, part] : expect) {
+    const fs::path f = root / rel;
+    std::string why;
+    try {
+      scene::load_gltf(f.string());
+      ADD_FAILURE() << rel << " loaded";
+    } catch (const InputError& e) {
+      why = e.what();
+    }
+    EXPECT_NE(why.find(f.string() + ": "), std::string::npos) << why;
+    EXPECT_NE(why.find(part), std::string::npos) << rel << ": " << why;
+    EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  }
+}
+
 }  // namespace
