@@ -132,6 +132,7 @@ SceneFeatures analyze_scene(const scene::Scene& scene, const Materials& material
     f.anisotropy = f.anisotropy || in.anisotropic;
     f.normal_maps = f.normal_maps || in.normal_mapped;
     f.tangents = f.tangents || in.needs_tangent;
+    f.unlit = f.unlit || in.unlit;
     lambert = lambert && in.lambert;
   };
   for (const scene::Instance& inst : scene.instances) {
@@ -142,7 +143,7 @@ SceneFeatures analyze_scene(const scene::Scene& scene, const Materials& material
   f.env = lights.has_environment();
   f.env_map = lights.has_environment_map();
   f.punctual = lights.has_punctual();
-  f.area_lights = lights.has_area_lights();
+  f.area_lights = lights.has_area_lights() || f.unlit;
   f.lit = !lights.empty();
   f.default_light = lights.default_light_used();
   f.caustics = f.lit && (f.delta_reflection || f.delta_transmission) && (f.diffuse || f.glossy);
@@ -183,7 +184,10 @@ std::vector<EffectDecision> decide_effects(const SceneFeatures& f) {
   add("alpha (see-through surfaces)", f.alpha,
       f.alpha ? "alphaMode MASK or BLEND" : "every surface is opaque: alpha tests skipped");
   add("surface emission", f.area_lights,
-      f.area_lights ? "an emissive material: area lights" : "no emissive surface: no area lights");
+      !f.area_lights ? "no emissive surface: no area lights"
+      : f.unlit      ? "an emissive or KHR_materials_unlit material (unlit surfaces show their base colour to the "
+                       "rays that hit them; they are not sampled as lights)"
+                     : "an emissive material: area lights");
   add("punctual lights", f.punctual,
       f.punctual ? "KHR_lights_punctual lights" : "no punctual light: none sampled");
   add("environment light", f.env,

@@ -153,7 +153,7 @@ Lights::Lights(const scene::Scene& scene, const Materials& materials, const scen
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       const scene::Primitive& prim = mesh.primitives[p];
       const MaterialInfo& info = materials.info(prim.material);
-      if (!info.emissive) continue;
+      if (!info.emissive || info.unlit) continue;  // unlit surfaces show a colour, they are no lamps
       const Spectrum mean_le = materials.mean_emission(prim.material);
       area_base_[i][p] = int32_t(kinds_.size());
       for (size_t t = 0; t < prim.triangle_count(); ++t) {

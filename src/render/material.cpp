@@ -325,6 +325,16 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
       in.lambert_rho = clamp01(m.base_color);
     }
     in.normal_mapped = m.normal_texture.valid();
+    if (m.unlit && m.lobe.empty()) {
+      // KHR_materials_unlit: no lobe at all; the base colour is emitted
+      // (emitted()), which makes it visible to rays but not a light source.
+      MaterialInfo u;
+      u.unlit = u.emissive = true;
+      u.double_sided = in.double_sided;
+      u.alpha_tested = in.alpha_tested;
+      u.textured = m.base_color_texture.valid();
+      in = u;
+    }
     if (!in.lambert) in.lambert_rho = Spectrum(0.0f);
     return e;
   };
@@ -379,7 +389,7 @@ const MaterialInfo& Materials::info(int material) const { return entry(material)
 
 Spectrum Materials::emission(int material, const Vec2 uv[2]) const {
   const Entry& e = entry(material);
-  if (!e.info.emissive) return Spectrum(0.0f);
+  if (!e.info.emissive || e.info.unlit) return Spectrum(0.0f);
   Spectrum le = e.m.emissive;
   if (e.m.emissive_texture.valid()) le *= rgb(textures_.lookup(e.m.emissive_texture, uv, true));
   return is_valid_radiance(le) ? le : Spectrum(0.0f);
@@ -406,6 +416,12 @@ Spectrum Materials::emitted(const geometry::SurfacePoint& sp, Vec3 wo) const {
   if (!e.info.emissive) return Spectrum(0.0f);
   // Front face only (the side the geometric normal faces) unless double-sided.
   if (!e.info.double_sided && !(glm::dot(wo, sp.geometric_normal) > 0.0f)) return Spectrum(0.0f);
+  if (e.info.unlit) {
+    // KHR_materials_unlit: L = base colour x texture x COLOR_0, exactly.
+    Spectrum c = e.m.base_color;
+    if (e.m.base_color_texture.valid()) c *= rgb(textures_.lookup(e.m.base_color_texture, sp.uv, true));
+    return clamp01(c * rgb(sp.color));
+  }
   return emission(sp.material, sp.uv);
 }
 
@@ -509,6 +525,10 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   out->ng = ng;
   out->frame = e.info.needs_tangent ? Frame::from_normal_tangent(ns, tangent_dir) : Frame::from_normal(ns);
 
+  if (e.info.unlit) {  // no scattering (KHR_materials_unlit)
+    out->finalize();
+    return;
+  }
   if (e.info.custom) {
     if (options_.sampling != MicrofacetSampling::VisibleNormals) {
       Component c = e.custom_lobe;

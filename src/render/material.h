@@ -234,6 +234,7 @@ struct MaterialInfo {
   bool has_delta = false;      // may produce delta components
   bool alpha_tested = false;   // alphaMode MASK or BLEND: parts of the surface are see-through
   bool dispersive = false;     // KHR_materials_dispersion > 0 on a refracting solid: ior depends on the wavelength
+  bool unlit = false;          // KHR_materials_unlit: no BSDF; emitted() gives the base colour (not an area light)
   // Lobe types the material can produce (scene analysis, render/integrator.h).
   bool diffuse = false;             // a diffuse (Lambert-like) reflection lobe
   bool glossy = false;              // a non-delta, non-diffuse lobe (microfacet, Phong, Ward, ...)

@@ -415,6 +415,8 @@ int convert_material(LoadContext& ctx, int index) {
       m.anisotropy_texture = texture_from_value(ctx, elem, "anisotropyTexture", v);
     } else if (name == "KHR_materials_dispersion") {
       m.dispersion = float(rd.number(v, "dispersion", 0.0, x + "dispersion", 0.0));
+    } else if (name == "KHR_materials_unlit") {
+      m.unlit = true;
     } else if (name == "ODRAZ_materials_bsdf") {
       read_lobe(ctx, elem, g, &m);
     } else {

@@ -97,6 +97,9 @@ struct Material {
   TextureRef anisotropy_texture;  // RG = direction in tangent space, B = strength
   // KHR_materials_dispersion (Abbe-style coefficient, 0 = none)
   float dispersion = 0.0f;
+  // KHR_materials_unlit: no scattering; the surface shows its base colour
+  // (x texture x COLOR_0) as emitted radiance.
+  bool unlit = false;
   // ODRAZ_materials_bsdf: when `lobe` is non-empty it replaces the core
   // material (emission and normal map still apply).
   std::string lobe;

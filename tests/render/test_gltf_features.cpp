@@ -286,3 +286,67 @@ TEST(VertexColors, KhronosVertexColorTestCarriesItsColours) {
 }
 
 }  // namespace
+
+// =============================================================================
+// KHR_materials_unlit
+// =============================================================================
+namespace {
+
+const char* kUnlit = R"({"pbrMetallicRoughness":{"baseColorFactor":[0.2,0.5,0.8,1]},
+    "extensions":{"KHR_materials_unlit":{}}})";
+
+TEST(Unlit, LoadsAsUnlitAndMayBeRequired) {
+  TempDir dir;
+  QuadDoc q(kUnlit);
+  q.d.extensions_used = {"KHR_materials_unlit"};
+  q.d.extensions_required = {"KHR_materials_unlit"};
+  const scene::Scene sc = scene::load_gltf(q.write(dir, ""));
+  ASSERT_EQ(sc.materials.size(), 1u);
+  EXPECT_TRUE(sc.materials[0].unlit);
+  EXPECT_EQ(sc.materials[0].extensions, std::vector<std::string>{"KHR_materials_unlit"});
+}
+
+// The camera sees exactly the base colour: no scattering (the white default
+// sky of radiance 1 would make a Lambert surface brighter), whatever the
+// kernel; with the default light off as well. Exact up to float rounding.
+TEST(Unlit, TheCameraSeesExactlyTheBaseColour) {
+  TempDir dir;
+  for (bool sky : {true, false}) {
+    SCOPED_TRACE(sky);
+    QuadDoc q(kUnlit);
+    const scene::Scene sc = scene::load_gltf(q.write(dir, "", sky ? "a.gltf" : "b.gltf"));
+    render::RenderSettings st = render_test::settings_with_variance(8, 8, 4, 3);
+    st.default_light = sky;
+    const render_test::Rendered r = render_test::render_scene(sc, st);
+    EXPECT_TRUE(r.r.features.unlit);
+    EXPECT_EQ(count_off_const(r, Spectrum(0.2f, 0.5f, 0.8f), 1e-6f), 0);
+  }
+}
+
+// Times COLOR_0: a white unlit quad with red vertices shows (1, 0, 0).
+TEST(Unlit, ShowsTheVertexColour) {
+  TempDir dir;
+  QuadDoc q(R"({"extensions":{"KHR_materials_unlit":{}}})");
+  const int col = q.d.floats({1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0}, "VEC3");
+  const render_test::Rendered r = render_file(q.write(dir, ",\"COLOR_0\":" + std::to_string(col)));
+  EXPECT_EQ(count_off_const(r, Spectrum(1, 0, 0), 1e-6f), 0);
+}
+
+// An unlit surface is not a lamp: a scene whose only "emitter" is unlit
+// has no light of its own, so the default sky comes on.
+TEST(Unlit, IsNotCountedAsALight) {
+  TempDir dir;
+  QuadDoc q(kUnlit);
+  const render_test::Rendered r = render_file(q.write(dir, ""));
+  EXPECT_TRUE(r.r.default_light_used);
+}
+
+TEST(Unlit, KhronosUnlitTestLoadsUnlit) {
+  const fs::path f = kSamples / "UnlitTest" / "glTF" / "UnlitTest.gltf";
+  if (!fs::exists(f)) GTEST_SKIP() << "no " << f << " (shared assets absent)";
+  const scene::Scene sc = scene::load_gltf(f.string());
+  ASSERT_FALSE(sc.materials.empty());
+  for (const scene::Material& m : sc.materials) EXPECT_TRUE(m.unlit) << m.name;
+}
+
+}  // namespace
