@@ -350,3 +350,71 @@ TEST(Unlit, KhronosUnlitTestLoadsUnlit) {
 }
 
 }  // namespace
+
+// =============================================================================
+// doubleSided (docs/scene-format.md, "One-sided and double-sided surfaces")
+// =============================================================================
+namespace {
+
+// The quad seen from behind: camera at z = -2 looking towards +z.
+std::string from_behind(QuadDoc& q, TempDir& dir, const std::string& name, const std::string& node_extra = "") {
+  const int idx = q.d.indices_u32({0, 1, 2, 2, 1, 3});
+  q.d.add(q.d.meshes, "{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(q.pos) +
+                          "},\"indices\":" + std::to_string(idx) + ",\"material\":0}]}");
+  q.d.add(q.d.nodes, "{\"mesh\":0" + node_extra + "}");
+  q.d.add(q.d.nodes, R"({"camera":0,"translation":[0,0,-2],"rotation":[0,1,0,0]})");
+  q.d.scenes = {"{\"nodes\":[0,1]}"};
+  gltf_test::write_file(dir.path / name, q.d.json());
+  return dir.file(name);
+}
+
+// A one-sided (doubleSided false) Lambert quad still scatters from its back,
+// as in Cycles: under the white sky it renders its albedo, 0.5, exactly.
+TEST(DoubleSided, OneSidedSurfacesScatterFromBothSides) {
+  TempDir dir;
+  QuadDoc q(R"({"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.5,0.5,1],"metallicFactor":0},
+      "extensions":{"KHR_materials_specular":{"specularFactor":0}}})");
+  const render_test::Rendered r = render_file(from_behind(q, dir, "back.gltf"));
+  EXPECT_EQ(count_off_const(r, Spectrum(0.5f)), 0);
+}
+
+// Emission is one-sided unless doubleSided: an emissive
+// quad (radiance 2, black base colour so nothing else shows) seen from
+// behind is black one-sided, 2 double-sided; a mirrored node (scale -1 in
+// x) flips the winding and glTF flips the front face with it, so the same
+// holds. No light but the quad and no default sky: the values are exact.
+TEST(DoubleSided, EmissionIsOneSidedUnlessDoubleSidedAlsoUnderAMirror) {
+  TempDir dir;
+  for (bool two : {false, true})
+    for (bool mirror : {false, true}) {
+      SCOPED_TRACE(std::to_string(two) + std::to_string(mirror));
+      QuadDoc q(std::string(R"({"pbrMetallicRoughness":{"baseColorFactor":[0,0,0,1],"metallicFactor":0},
+          "emissiveFactor":[1,1,1],"extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":2}},)") +
+                "\"doubleSided\":" + (two ? "true" : "false") + "}");
+      const std::string f = from_behind(q, dir, "e" + std::to_string(two) + std::to_string(mirror) + ".gltf",
+                                        mirror ? ",\"scale\":[-1,1,1]" : "");
+      const scene::Scene sc = scene::load_gltf(f);
+      render::RenderSettings st = render_test::settings_with_variance(8, 8, 4, 5);
+      st.default_light = false;
+      const render_test::Rendered r = render_test::render_scene(sc, st);
+      // The black base colour still has a specular layer; nothing lights it but itself.
+      EXPECT_EQ(count_off_const(r, Spectrum(two ? 2.0f : 0.0f), 1e-5f), 0);
+    }
+}
+
+TEST(DoubleSided, KhronosNegativeScaleAndTextureSettingsTestsRender) {
+  for (const char* name : {"NegativeScaleTest", "TextureSettingsTest"}) {
+    const fs::path f = kSamples / name / "glTF" / (std::string(name) + ".gltf");
+    if (!fs::exists(f)) GTEST_SKIP() << "no " << f << " (not among the shared assets)";
+    const scene::Scene sc = scene::load_gltf(f.string());
+    bool mirrored = false, one_sided = false, two_sided = false;
+    for (const scene::Instance& i : sc.instances) mirrored |= glm::determinant(glm::mat3(i.object_to_world)) < 0.0f;
+    for (const scene::Material& m : sc.materials) (m.double_sided ? two_sided : one_sided) = true;
+    if (std::string(name) == "NegativeScaleTest") EXPECT_TRUE(mirrored);
+    else EXPECT_TRUE(one_sided && two_sided);
+    const render_test::Rendered r = render_test::render_scene(sc, render_test::settings_with_variance(16, 16, 2, 1));
+    for (float v : r.r.image.pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+  }
+}
+
+}  // namespace
