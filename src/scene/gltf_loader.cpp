@@ -144,6 +144,7 @@ const std::vector<std::string>& supported_required_extensions() {
       "KHR_materials_transmission",  "KHR_materials_volume",            "KHR_materials_specular",
       "KHR_materials_anisotropy",    "KHR_materials_dispersion",        "KHR_texture_transform",
       "EXT_mesh_gpu_instancing",     "KHR_mesh_quantization",           "KHR_materials_unlit",
+      "KHR_materials_pbrSpecularGlossiness",
   };
   return k;
 }

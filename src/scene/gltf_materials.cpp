@@ -322,6 +322,95 @@ void read_lobe(LoadContext& ctx, const std::string& elem, const tinygltf::Materi
     ctx.fail(e, "lobe \"measured\" needs \"file\": the path of a MERL .binary or odraz .csv file");
 }
 
+// KHR_materials_pbrSpecularGlossiness onto metallic-roughness, as Khronos'
+// conversion does (glTF repository, extensions/2.0/Archived/
+// KHR_materials_pbrSpecularGlossiness/examples/convert-between-workflows,
+// js/three.pbrUtilities.js): with dielectric F0 = 0.04, perceived brightness
+// P(c) = sqrt(0.299 r^2 + 0.587 g^2 + 0.114 b^2) and s_max = max(specular),
+//   metallic = 0 if P(specular) < 0.04, else the root in [0, 1] of
+//     0.04 m^2 + (P(diffuse) (1 - s_max) / 0.96 + P(specular) - 0.08) m + 0.04 - P(specular) = 0,
+//   base = lerp(diffuse (1 - s_max) / 0.96 / max(1 - m, eps),
+//               (specular - 0.04 (1 - m)) / max(m, eps), m^2), clamped to [0, 1],
+//   alpha = diffuseFactor.a, roughness = 1 - glossiness.
+// Textures: diffuseTexture becomes the base colour texture (exact where
+// metallic is 0, which holds for every texel when P(specular) < 0.04; else
+// the factors' conversion is applied to it, an approximation, warned about);
+// specularGlossinessTexture's alpha (glossiness) is baked into a
+// metallic-roughness image (G = 1 - glossinessFactor x A, B = 1), exact; its
+// RGB (specular colour) is not used (warned about).
+struct SpecGloss {
+  Spectrum base{1.0f};
+  float metallic = 0.0f;
+};
+SpecGloss spec_gloss_to_metal_rough(Spectrum diffuse, Spectrum specular) {
+  constexpr float kF0 = 0.04f, kEps = 1e-6f;
+  auto brightness = [](Spectrum c) {
+    return std::sqrt(0.299f * c.r * c.r + 0.587f * c.g * c.g + 0.114f * c.b * c.b);
+  };
+  const float one_minus_s = 1.0f - std::max({specular.r, specular.g, specular.b});
+  const float pd = brightness(diffuse), ps = brightness(specular);
+  float m = 0.0f;
+  if (ps >= kF0) {
+    const float a = kF0, b = pd * one_minus_s / (1.0f - kF0) + ps - 2.0f * kF0, c = kF0 - ps;
+    // Guard: D >= 0 since c <= 0; max() against rounding.
+    const float d = std::max(b * b - 4.0f * a * c, 0.0f);
+    m = std::clamp((-b + std::sqrt(d)) / (2.0f * a), 0.0f, 1.0f);
+  }
+  const Spectrum from_diffuse = diffuse * (one_minus_s / (1.0f - kF0) / std::max(1.0f - m, kEps));
+  const Spectrum from_specular = (specular - Spectrum(kF0 * (1.0f - m))) / std::max(m, kEps);
+  SpecGloss out;
+  out.base = glm::clamp(glm::mix(from_diffuse, from_specular, m * m), Spectrum(0.0f), Spectrum(1.0f));
+  out.metallic = m;
+  return out;
+}
+
+void read_spec_gloss(LoadContext& ctx, const std::string& elem, const tinygltf::Value& v, Material* m) {
+  ValueReader rd{ctx, elem};
+  const std::string x = "KHR_materials_pbrSpecularGlossiness.";
+  const auto diffuse = rd.numbers(v, "diffuseFactor", {1.0, 1.0, 1.0, 1.0}, 4, x + "diffuseFactor", 0.0, 1.0);
+  const auto specular = rd.numbers(v, "specularFactor", {1.0, 1.0, 1.0}, 3, x + "specularFactor", 0.0, 1.0);
+  const float gloss = float(rd.number(v, "glossinessFactor", 1.0, x + "glossinessFactor", 0.0, 1.0));
+  const Spectrum d{float(diffuse[0]), float(diffuse[1]), float(diffuse[2])};
+  const SpecGloss mr = spec_gloss_to_metal_rough(d, rgb(specular));
+  m->base_color = mr.base;
+  m->alpha = float(diffuse[3]);
+  m->metallic = mr.metallic;
+  m->roughness = 1.0f - gloss;
+  m->base_color_texture = texture_from_value(ctx, elem, "diffuseTexture", v);
+  m->metallic_roughness_texture = TextureRef{};
+  if (m->base_color_texture.valid()) {
+    // base = diffuse x k for metallic 0: the factor carries k.
+    if (mr.metallic > 0.0f)
+      ctx.warn(elem + ": KHR_materials_pbrSpecularGlossiness diffuseTexture with a metallic conversion (" +
+               std::to_string(mr.metallic) + ") is approximated (the factors' conversion applied to the texture)");
+    const float k = (1.0f - std::max({float(specular[0]), float(specular[1]), float(specular[2])})) / 0.96f;
+    if (mr.metallic == 0.0f) m->base_color = glm::clamp(d * k, Spectrum(0.0f), Spectrum(1.0f));
+  }
+  const TextureRef sg = texture_from_value(ctx, elem, "specularGlossinessTexture", v);
+  if (sg.valid()) {
+    ctx.warn(elem + ": KHR_materials_pbrSpecularGlossiness specularGlossinessTexture: its glossiness (A) is used, "
+                    "its specular colour (RGB) is not");
+    // Bake roughness = 1 - glossinessFactor x A into G, metallic into the factor (B = 1).
+    const Image& src = ctx.scene->images[size_t(sg.image)];
+    Image baked;
+    baked.name = src.name + " (roughness from glossiness)";
+    baked.width = src.width;
+    baked.height = src.height;
+    baked.channels = 3;
+    const size_t n = size_t(src.width) * size_t(src.height);
+    ctx.charge(n * 3 * sizeof(float), elem + " specularGlossinessTexture");
+    baked.texels.assign(n * 3, 1.0f);
+    for (size_t t = 0; t < n; ++t) {
+      const float a = src.channels == 4 ? src.texels[t * 4 + 3] : 1.0f;
+      baked.texels[t * 3 + 1] = 1.0f - gloss * a;
+    }
+    ctx.scene->images.push_back(std::move(baked));
+    m->metallic_roughness_texture = sg;
+    m->metallic_roughness_texture.image = int(ctx.scene->images.size() - 1);
+    m->roughness = 1.0f;
+  }
+}
+
 }  // namespace
 
 int convert_material(LoadContext& ctx, int index) {
@@ -415,6 +504,8 @@ int convert_material(LoadContext& ctx, int index) {
       m.anisotropy_texture = texture_from_value(ctx, elem, "anisotropyTexture", v);
     } else if (name == "KHR_materials_dispersion") {
       m.dispersion = float(rd.number(v, "dispersion", 0.0, x + "dispersion", 0.0));
+    } else if (name == "KHR_materials_pbrSpecularGlossiness") {
+      read_spec_gloss(ctx, elem, v, &m);
     } else if (name == "KHR_materials_unlit") {
       m.unlit = true;
     } else if (name == "ODRAZ_materials_bsdf") {

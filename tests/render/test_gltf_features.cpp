@@ -418,3 +418,100 @@ TEST(DoubleSided, KhronosNegativeScaleAndTextureSettingsTestsRender) {
 }
 
 }  // namespace
+
+// =============================================================================
+// KHR_materials_pbrSpecularGlossiness
+// =============================================================================
+namespace {
+
+std::string spec_gloss(const std::string& diffuse, const std::string& specular, float gloss,
+                       const std::string& more = "") {
+  return R"({"extensions":{"KHR_materials_pbrSpecularGlossiness":{"diffuseFactor":)" + diffuse +
+         R"(,"specularFactor":)" + specular + ",\"glossinessFactor\":" + std::to_string(gloss) + more + "}}}";
+}
+
+// Khronos' conversion (convert-between-workflows): a dielectric's F0 of 0.04
+// gives metallic 0 and base = diffuse; a black diffuse with a bright
+// specular gives metallic 1 and base = specular. Tolerance: float rounding
+// of the quadratic's root (1e-5).
+TEST(SpecularGlossiness, ConvertsAsKhronosDoes) {
+  TempDir dir;
+  {
+    QuadDoc q(spec_gloss("[0.5,0.3,0.2,0.75]", "[0.04,0.04,0.04]", 0.6f));
+    const scene::Material m = scene::load_gltf(q.write(dir, "", "d.gltf")).materials.at(0);
+    EXPECT_EQ(m.metallic, 0.0f);
+    EXPECT_NEAR(m.base_color.r, 0.5f, 1e-6f);
+    EXPECT_NEAR(m.base_color.g, 0.3f, 1e-6f);
+    EXPECT_NEAR(m.base_color.b, 0.2f, 1e-6f);
+    EXPECT_NEAR(m.roughness, 0.4f, 1e-6f);
+    EXPECT_EQ(m.alpha, 0.75f);
+  }
+  {
+    QuadDoc q(spec_gloss("[0,0,0,1]", "[0.9,0.6,0.3]", 0.8f));
+    const scene::Material m = scene::load_gltf(q.write(dir, "", "m.gltf")).materials.at(0);
+    EXPECT_NEAR(m.metallic, 1.0f, 1e-5f);
+    EXPECT_NEAR(m.base_color.r, 0.9f, 1e-5f);
+    EXPECT_NEAR(m.base_color.g, 0.6f, 1e-5f);
+    EXPECT_NEAR(m.base_color.b, 0.3f, 1e-5f);
+    EXPECT_NEAR(m.roughness, 0.2f, 1e-6f);
+  }
+  {  // In between: the quadratic's root. diffuse 0.5 grey, specular 0.3 grey:
+     // P(d) = 0.5, P(s) = 0.3, b = 0.5 x 0.7 / 0.96 + 0.3 - 0.08, c = -0.26.
+    QuadDoc q(spec_gloss("[0.5,0.5,0.5,1]", "[0.3,0.3,0.3]", 1.0f));
+    const scene::Material m = scene::load_gltf(q.write(dir, "", "x.gltf")).materials.at(0);
+    const double b = 0.5 * 0.7 / 0.96 + 0.3 - 0.08, c = 0.04 - 0.3;
+    const double metal = (-b + std::sqrt(b * b - 4 * 0.04 * c)) / (2 * 0.04);
+    EXPECT_NEAR(m.metallic, metal, 1e-5);
+    const double base = (0.5 * 0.7 / 0.96 / (1 - metal)) * (1 - metal * metal) + (0.3 - 0.04 * (1 - metal)) / metal * metal * metal;
+    EXPECT_NEAR(m.base_color.r, base, 1e-5);
+  }
+}
+
+// A spec-gloss material equal to a known metal/rough one renders the same,
+// sample for sample (same seed; the converted parameters are equal to 1e-6,
+// so the images agree to 1e-4 of their values).
+TEST(SpecularGlossiness, RendersAsTheEquivalentMetalRoughMaterial) {
+  TempDir dir;
+  struct Pair {
+    std::string sg, mr;
+  };
+  const std::vector<Pair> pairs = {
+      {spec_gloss("[0.5,0.3,0.2,1]", "[0.04,0.04,0.04]", 0.6f),
+       R"({"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.3,0.2,1],"metallicFactor":0,"roughnessFactor":0.4}})"},
+      {spec_gloss("[0,0,0,1]", "[0.9,0.6,0.3]", 0.7f),
+       R"({"pbrMetallicRoughness":{"baseColorFactor":[0.9,0.6,0.3,1],"metallicFactor":1,"roughnessFactor":0.3}})"},
+  };
+  int k = 0;
+  for (const Pair& p : pairs) {
+    SCOPED_TRACE(k);
+    QuadDoc a(p.sg), b(p.mr);
+    const render_test::Rendered ra = render_file(a.write(dir, "", "sg" + std::to_string(k) + ".gltf"), 16);
+    const render_test::Rendered rb = render_file(b.write(dir, "", "mr" + std::to_string(k) + ".gltf"), 16);
+    EXPECT_EQ(count_off(
+                  ra, [&](int x, int y, int c) { return rb.value(x, y, c); },
+                  [&](int x, int y, int c) { return 1e-4f * rb.value(x, y, c) + 1e-6f; }),
+              0);
+    ++k;
+  }
+}
+
+// specularGlossinessTexture: its alpha is the glossiness, baked into a
+// metallic-roughness image with G = 1 - glossinessFactor x A (exact; the
+// 8-bit A is 128 / 255).
+TEST(SpecularGlossiness, GlossinessTextureBecomesRoughness) {
+  TempDir dir;
+  gltf_test::write_file(dir.path / "sg.png", gltf_test::png(1, 1, 4, {10, 10, 10, 128}));
+  QuadDoc q(spec_gloss("[0.5,0.5,0.5,1]", "[0.04,0.04,0.04]", 0.5f, R"(,"specularGlossinessTexture":{"index":0})"));
+  q.d.add(q.d.images, "{\"uri\":\"sg.png\"}");
+  q.d.add(q.d.textures, "{\"source\":0}");
+  const scene::Scene sc = scene::load_gltf(q.write(dir, ""));
+  const scene::Material& m = sc.materials.at(0);
+  ASSERT_TRUE(m.metallic_roughness_texture.valid());
+  const scene::Image& img = sc.images.at(size_t(m.metallic_roughness_texture.image));
+  EXPECT_NEAR(img.texels[1], 1.0f - 0.5f * 128.0f / 255.0f, 1e-6f);
+  EXPECT_EQ(img.texels[2], 1.0f);
+  EXPECT_EQ(m.roughness, 1.0f);
+  EXPECT_EQ(sc.warnings.size(), 1u);
+}
+
+}  // namespace
