@@ -31,6 +31,7 @@ int cmd_info(int argc, char** argv) {
   c.text("--light-units", &light_units, "photometric|raw",
          "KHR_lights_punctual intensities: photometric (candela,\nlux; 683 lm/W, as Blender reads them) or raw (W/sr, W/m^2)",
          "photometric");
+  c.text("--variant", &opt.variant, "NAME", "describe the scene with this KHR_materials_variants variant", "none");
   c.flag("--no-default-light", &no_default_light,
          "analyse a scene with no light as dark, as `odraz render\n--no-default-light` renders it");
   c.flag("--extensions", &extensions,

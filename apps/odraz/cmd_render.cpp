@@ -78,7 +78,7 @@ std::string format_duration(double s) {
 int cmd_render(int argc, char** argv) {
   namespace r = render;
   std::string scene_path, out_path, preview, camera, integrator, sampler, filter, kernel, env, sky, aov, allow_dir,
-      light_units;
+      light_units, variant;
   bool no_default_light = false;
   int spp = 64, width = 512, height = 512;
   render::RenderSettings rs;
@@ -129,6 +129,8 @@ int cmd_render(int argc, char** argv) {
   c.text("--light-units", &light_units, "photometric|raw",
          "KHR_lights_punctual intensities: photometric (candela,\nlux; 683 lm/W, as Blender reads them) or raw (W/sr, W/m^2)",
          "photometric");
+  c.text("--variant", &variant, "NAME",
+         "KHR_materials_variants: render the primitives with this\nvariant's materials (`odraz info` lists them)", "none");
   c.flag("--no-default-light", &no_default_light,
          "a scene with no light of any kind stays dark (default: it is\nlit by a uniform white sky of radiance 1)");
   c.text("--aov", &aov, "LIST", "extra EXR channels, comma-separated: albedo,normal,depth,variance", "none");
@@ -220,6 +222,7 @@ int cmd_render(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   scene::LoadOptions lo;
   lo.scene_index = scene_index;
+  lo.variant = variant;
   if (!light_units.empty()) {
     auto u = scene::parse_light_units(light_units);
     if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};
@@ -301,7 +304,7 @@ int cmd_render(int argc, char** argv) {
       return std::to_string(fnv1a(bytes.data(), bytes.size()));
     };
     std::string fp = file_hash(scene_path) + " scene " + std::to_string(lo.scene_index) + " units " +
-                     scene::to_string(lo.light_units) + " content " +
+                     scene::to_string(lo.light_units) + " variant " + std::to_string(scene.variant) + " content " +
                      std::to_string(scene.content_hash());
     const scene::Environment& e = scene.environment;
     fp += " env " + std::to_string(int(e.type)) + " " + e.map_path + " " + std::to_string(e.scale) + " " +

@@ -85,6 +85,11 @@ std::string describe(const Scene& s) {
     os << "\n";
   }
 
+  if (!s.variants.empty()) {
+    os << "variants (KHR_materials_variants, --variant NAME): " << s.variants.size() << "\n";
+    for (size_t i = 0; i < s.variants.size(); ++i)
+      os << "  \"" << s.variants[i] << "\"" << (int(i) == s.variant ? " (loaded)" : "") << "\n";
+  }
   os << "cameras: " << s.cameras.size() << "\n";
   for (const Camera& c : s.cameras) {
     os << "  \"" << c.name << "\": ";

@@ -462,11 +462,34 @@ int convert_mesh(LoadContext& ctx, int index) {
       ctx.warn(prim_elem + ": no triangles; the primitive is skipped");
       continue;
     }
-    if (gp.material >= 0) {
-      if (size_t(gp.material) >= ctx.model->materials.size())
-        ctx.fail(prim_elem, "material " + std::to_string(gp.material) + " does not exist (the file has " +
+    int material = gp.material;
+    // KHR_materials_variants: {"mappings": [{"material": m, "variants": [v...]}, ...]}.
+    if (auto it = gp.extensions.find("KHR_materials_variants"); it != gp.extensions.end()) {
+      const std::string e = prim_elem + " KHR_materials_variants";
+      const tinygltf::Value& v = it->second;
+      if (!v.IsObject() || !v.Has("mappings") || !v.Get("mappings").IsArray())
+        ctx.fail(e, "needs \"mappings\": an array of {\"material\": m, \"variants\": [...]}");
+      const tinygltf::Value& maps = v.Get("mappings");
+      for (size_t i = 0; i < maps.ArrayLen(); ++i) {
+        const tinygltf::Value& mp = maps.Get(int(i));
+        if (!mp.IsObject() || !mp.Has("material") || !mp.Get("material").IsInt() || !mp.Has("variants") ||
+            !mp.Get("variants").IsArray())
+          ctx.fail(e, "mapping " + std::to_string(i) + " needs an integer \"material\" and a \"variants\" array");
+        const tinygltf::Value& vs = mp.Get("variants");
+        for (size_t k = 0; k < vs.ArrayLen(); ++k) {
+          const tinygltf::Value& x = vs.Get(int(k));
+          if (!x.IsInt() || x.GetNumberAsInt() < 0 || size_t(x.GetNumberAsInt()) >= ctx.scene->variants.size())
+            ctx.fail(e, "mapping " + std::to_string(i) + " names a variant that does not exist (the file has " +
+                            std::to_string(ctx.scene->variants.size()) + ")");
+          if (x.GetNumberAsInt() == ctx.variant) material = mp.Get("material").GetNumberAsInt();
+        }
+      }
+    }
+    if (material >= 0) {
+      if (size_t(material) >= ctx.model->materials.size())
+        ctx.fail(prim_elem, "material " + std::to_string(material) + " does not exist (the file has " +
                                 std::to_string(ctx.model->materials.size()) + " materials)");
-      prim.material = convert_material(ctx, gp.material);
+      prim.material = convert_material(ctx, material);
     }
     mesh.primitives.push_back(std::move(prim));
   }

@@ -30,6 +30,7 @@ struct LoadContext {
   std::vector<std::string> allowed_dirs;  // canonical (LoadOptions::allowed_dirs + own folder); empty: no check
   LoadLimits limits;
   LightUnits light_units = LightUnits::Photometric;
+  int variant = -1;  // KHR_materials_variants index (Scene::variant)
   size_t decoded_bytes = 0;  // charged so far (see charge)
 
   // Throws InputError "<path>: <element>: <what>".

@@ -144,7 +144,7 @@ const std::vector<std::string>& supported_required_extensions() {
       "KHR_materials_transmission",  "KHR_materials_volume",            "KHR_materials_specular",
       "KHR_materials_anisotropy",    "KHR_materials_dispersion",        "KHR_texture_transform",
       "EXT_mesh_gpu_instancing",     "KHR_mesh_quantization",           "KHR_materials_unlit",
-      "KHR_materials_pbrSpecularGlossiness",
+      "KHR_materials_pbrSpecularGlossiness", "KHR_materials_variants",
   };
   return k;
 }
@@ -450,6 +450,37 @@ void check_required_extensions(const LoadContext& ctx, const tinygltf::Model& m)
     if (!is_supported(e))
       ctx.fail("extensionsRequired", "extension \"" + e + "\" is required by the file, but " + unsupported_advice(e));
   }
+}
+
+// KHR_materials_variants on the root: {"variants": [{"name": "..."}, ...]};
+// sets Scene::variants and, for `wanted` (a name; empty: none), the index
+// the primitives' mappings are looked up with (gltf_geometry.cpp).
+void read_variants(LoadContext& ctx, const tinygltf::Model& m, const std::string& wanted) {
+  const std::string elem = "the root object's extension KHR_materials_variants";
+  if (auto it = m.extensions.find("KHR_materials_variants"); it != m.extensions.end()) {
+    const tinygltf::Value& v = it->second;
+    if (!v.IsObject() || !v.Has("variants") || !v.Get("variants").IsArray())
+      ctx.fail(elem, "needs \"variants\": an array of {\"name\": ...}");
+    const tinygltf::Value& a = v.Get("variants");
+    for (size_t i = 0; i < a.ArrayLen(); ++i) {
+      const tinygltf::Value& e = a.Get(int(i));
+      if (!e.IsObject() || !e.Has("name") || !e.Get("name").IsString())
+        ctx.fail(elem, "variant " + std::to_string(i) + " needs a string \"name\"");
+      ctx.scene->variants.push_back(e.Get("name").Get<std::string>());
+    }
+  }
+  if (wanted.empty()) return;
+  const auto& names = ctx.scene->variants;
+  const auto found = std::find(names.begin(), names.end(), wanted);
+  if (found == names.end()) {
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + ("\"" + n + "\"");
+    throw InputError(ctx.path + ": --variant \"" + wanted + "\": " +
+                     (names.empty() ? std::string("the file defines no KHR_materials_variants")
+                                    : "no such variant (the file has " + list + ")"));
+  }
+  ctx.variant = int(found - names.begin());
+  ctx.scene->variant = ctx.variant;
 }
 
 // ============================================================================
@@ -1070,6 +1101,7 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
   }
   if (!fst.violation.empty()) throw InputError(path + ": " + fst.violation);
 
+  read_variants(ctx, model, opt.variant);
   for (const std::string& e : model.extensionsUsed)
     if (!is_supported(e) && e != kOwnMaterialExt && e != kOwnEnvExt)
       ctx.warn("extension " + e + " is not supported and is ignored");

@@ -53,6 +53,10 @@ struct LoadOptions {
   std::vector<std::string> allowed_dirs;
   LoadLimits limits;
   LightUnits light_units = LightUnits::Photometric;
+  // KHR_materials_variants: the variant whose materials the primitives use
+  // (`--variant NAME`); empty: the primitives' own materials. A name the
+  // file does not define is an InputError naming it.
+  std::string variant;
 };
 
 // Loads `path`. Throws odraz::InputError naming the file and the element

@@ -190,6 +190,10 @@ struct Scene {
   std::vector<Camera> cameras;
   std::vector<PunctualLight> lights;
   Environment environment;
+  // KHR_materials_variants: the file's variant names, in order, and the one
+  // loaded (-1: none, the primitives' own materials).
+  std::vector<std::string> variants;
+  int variant = -1;
   // Things that were ignored while loading (animations, skins, morph targets,
   // unknown optional extensions...), one sentence each, for the CLI to print.
   std::vector<std::string> warnings;

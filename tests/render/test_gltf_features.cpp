@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -512,6 +513,85 @@ TEST(SpecularGlossiness, GlossinessTextureBecomesRoughness) {
   EXPECT_EQ(img.texels[2], 1.0f);
   EXPECT_EQ(m.roughness, 1.0f);
   EXPECT_EQ(sc.warnings.size(), 1u);
+}
+
+}  // namespace
+
+// =============================================================================
+// KHR_materials_variants
+// =============================================================================
+namespace {
+
+// The quad with material 0 (white Lambert) and, in variant "red", material 1
+// (red Lambert); variant "blue" maps material 2.
+std::string variants_file(TempDir& dir) {
+  QuadDoc q(kWhiteLambert);
+  q.d.add(q.d.materials, R"({"pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1],"metallicFactor":0},
+      "extensions":{"KHR_materials_specular":{"specularFactor":0}}})");
+  q.d.add(q.d.materials, R"({"pbrMetallicRoughness":{"baseColorFactor":[0,0,1,1],"metallicFactor":0},
+      "extensions":{"KHR_materials_specular":{"specularFactor":0}}})");
+  q.d.root_extensions = R"("KHR_materials_variants":{"variants":[{"name":"red"},{"name":"blue"}]})";
+  q.d.extensions_used = {"KHR_materials_variants"};
+  return q.write(dir, "", "v.gltf",
+                 R"(,"extensions":{"KHR_materials_variants":{"mappings":[{"material":1,"variants":[0]},)"
+                 R"({"material":2,"variants":[1]}]}})");
+}
+
+TEST(Variants, NamesAreListedAndAVariantSwapsTheMaterials) {
+  TempDir dir;
+  const std::string f = variants_file(dir);
+  const scene::Scene plain = scene::load_gltf(f);
+  EXPECT_EQ(plain.variants, (std::vector<std::string>{"red", "blue"}));
+  EXPECT_EQ(plain.variant, -1);
+  EXPECT_EQ(plain.materials.at(size_t(plain.meshes[0].primitives[0].material)).base_color, Spectrum(1.0f));
+  for (const auto& [name, colour] : std::vector<std::pair<std::string, Spectrum>>{{"red", {1, 0, 0}}, {"blue", {0, 0, 1}}}) {
+    SCOPED_TRACE(name);
+    scene::LoadOptions opt;
+    opt.variant = name;
+    const scene::Scene sc = scene::load_gltf(f, opt);
+    EXPECT_EQ(sc.variants[size_t(sc.variant)], name);
+    // Rendered under the default sky: exactly the variant's albedo.
+    const render_test::Rendered r = render_test::render_scene(sc, render_test::settings_with_variance(8, 8, 4, 2));
+    EXPECT_EQ(count_off_const(r, colour), 0);
+  }
+}
+
+TEST(Variants, AnUnknownNameIsRefusedNamingIt) {
+  TempDir dir;
+  scene::LoadOptions opt;
+  opt.variant = "green";
+  std::string m;
+  try {
+    scene::load_gltf(variants_file(dir), opt);
+  } catch (const InputError& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("v.gltf: --variant \"green\": no such variant (the file has \"red\", \"blue\")"), std::string::npos)
+      << m;
+  QuadDoc q(kWhiteLambert);
+  try {
+    m.clear();
+    scene::load_gltf(q.write(dir, "", "none.gltf"), opt);
+  } catch (const InputError& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("--variant \"green\": the file defines no KHR_materials_variants"), std::string::npos) << m;
+}
+
+TEST(Variants, KhronosMaterialsVariantsShoe) {
+  const fs::path f = kSamples / "MaterialsVariantsShoe" / "glTF" / "MaterialsVariantsShoe.gltf";
+  if (!fs::exists(f)) GTEST_SKIP() << "no " << f << " (shared assets absent)";
+  const scene::Scene plain = scene::load_gltf(f.string());
+  ASSERT_EQ(plain.variants.size(), 3u);
+  // Its three materials share a name and differ in their textures: each
+  // variant loads other images (Scene::content_hash covers the texels).
+  std::set<uint64_t> hashes;
+  for (const std::string& v : plain.variants) {
+    scene::LoadOptions opt;
+    opt.variant = v;
+    hashes.insert(scene::load_gltf(f.string(), opt).content_hash());
+  }
+  EXPECT_EQ(hashes.size(), 3u);
 }
 
 }  // namespace
