@@ -212,7 +212,7 @@ void expect_input_error(const std::function<void()>& f, const std::string& needl
 
 TEST(RenderApi, BadInputGivesAClearInputError) {
   expect_input_error([] { rd::Scene::from_memory("{ this is not json", {}, {}, "broken.gltf"); },
-                     "broken.gltf: not a valid glTF file");
+                     "broken.gltf: the JSON is malformed: parse error at line 1, column 4");
   expect_input_error([] { rd::Scene::from_memory(""); }, "<memory>: the scene data is empty");
   // Valid JSON, broken glTF: the message names the element.
   expect_input_error(

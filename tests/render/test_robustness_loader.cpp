@@ -264,7 +264,7 @@ TEST_F(Robust, NegativeOrNonFiniteLobeParametersAreRefusedWhenTheMaterialIsBuilt
   const Case cases[] = {
       {"{\"lobe\":\"lambert\",\"rho\":[-0.5,0.5,0.5]}", "rho", false},
       {"{\"lobe\":\"ward\",\"alpha_x\":-0.1,\"alpha_y\":0.2}", "alpha_x", false},
-      {"{\"lobe\":\"lambert\",\"rho\":1e400}", "number overflow", true},
+      {"{\"lobe\":\"lambert\",\"rho\":1e400}", "the JSON number 1e400 at line 1, column", true},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.ext);
