@@ -460,7 +460,7 @@ void read_variants(LoadContext& ctx, const tinygltf::Model& m, const std::string
   if (auto it = m.extensions.find("KHR_materials_variants"); it != m.extensions.end()) {
     const tinygltf::Value& v = it->second;
     if (!v.IsObject() || !v.Has("variants") || !v.Get("variants").IsArray())
-      ctx.fail(elem, "needs \"variants\": an array of {\"name\": ...}");
+      ctx.fail(elem, "needs \"variants\": a non-empty array of {\"name\": ...}");
     const tinygltf::Value& a = v.Get("variants");
     for (size_t i = 0; i < a.ArrayLen(); ++i) {
       const tinygltf::Value& e = a.Get(int(i));
