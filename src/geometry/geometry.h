@@ -57,6 +57,7 @@ struct SurfacePoint {
   // World-space width of the ray cone at this point, stretched by the
   // incidence (render::trace_path sets it; 0: lookups read level 0).
   float footprint = 0.0f;
+  Vec4 color{1.0f};                         // COLOR_0 interpolated (RGBA, linear); 1 without it
   float area = 0.0f;                        // triangle area in world units
   int material = -1;
   bool front_face = true;                   // ray arrived on the side the geometric normal faces

@@ -389,14 +389,24 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
       in.lambert_rho = clamp01(m.base_color);
     }
     in.normal_mapped = m.normal_texture.valid();
+    if (m.unlit && m.lobe.empty()) {
+      // KHR_materials_unlit: no lobe at all; the base colour is emitted
+      // (emitted()), which makes it visible to rays but not a light source.
+      MaterialInfo u;
+      u.unlit = u.emissive = true;
+      u.double_sided = in.double_sided;
+      u.alpha_tested = in.alpha_tested;
+      u.textured = m.base_color_texture.valid();
+      in = u;
+    }
     if (!in.lambert) in.lambert_rho = Spectrum(0.0f);
     return e;
   };
   entries_.reserve(scene.materials.size());
   for (size_t i = 0; i < scene.materials.size(); ++i) entries_.push_back(make_entry(scene.materials[i], int(i)));
   default_ = make_entry(scene::Material{}, -1);
-  fast_.push_back({default_.info.lambert_rho, default_.info.emissive});
-  for (const Entry& e : entries_) fast_.push_back({e.info.lambert_rho, e.info.emissive});
+  fast_.push_back({default_.info.lambert_rho, default_.info.emissive, !default_.info.custom});
+  for (const Entry& e : entries_) fast_.push_back({e.info.lambert_rho, e.info.emissive, !e.info.custom});
   // Build the albedo table now (not in the middle of the first render pass),
   // if some primitive uses a glTF core material with a specular layer (the
   // only users of the table; an all-Lambert scene never builds it).
@@ -447,7 +457,7 @@ const MaterialInfo& Materials::info(int material) const { return entry(material)
 
 Spectrum Materials::emission(int material, const Vec2 uv[2]) const {
   const Entry& e = entry(material);
-  if (!e.info.emissive) return Spectrum(0.0f);
+  if (!e.info.emissive || e.info.unlit) return Spectrum(0.0f);
   Spectrum le = e.m.emissive;
   if (e.m.emissive_texture.valid()) le *= rgb(textures_.lookup(e.m.emissive_texture, uv, true));
   return is_valid_radiance(le) ? le : Spectrum(0.0f);
@@ -466,6 +476,7 @@ float Materials::opacity(const geometry::SurfacePoint& sp) const {
   // Level 0 (unfiltered), as shadow rays see it: a filtered coverage would
   // differ between a path and the shadow rays that test the same point.
   if (e.m.base_color_texture.valid()) a *= textures_.lookup(e.m.base_color_texture, sp.uv, true).a;
+  if (!e.info.custom) a *= sp.color.a;  // COLOR_0's alpha (core glTF)
   if (e.m.alpha_mode == scene::AlphaMode::Mask) return a >= e.m.alpha_cutoff ? 1.0f : 0.0f;
   return clamp01(a);
 }
@@ -475,6 +486,12 @@ Spectrum Materials::emitted(const geometry::SurfacePoint& sp, Vec3 wo) const {
   if (!e.info.emissive) return Spectrum(0.0f);
   // Front face only (the side the geometric normal faces) unless double-sided.
   if (!e.info.double_sided && !(glm::dot(wo, sp.geometric_normal) > 0.0f)) return Spectrum(0.0f);
+  if (e.info.unlit) {
+    // KHR_materials_unlit: L = base colour x texture x COLOR_0, exactly.
+    Spectrum c = e.m.base_color;
+    if (e.m.base_color_texture.valid()) c *= rgb(textures_.lookup(e.m.base_color_texture, sp, true));
+    return clamp01(c * rgb(sp.color));
+  }
   // Unfiltered (level 0), as light sampling evaluates it at its points: MIS
   // weighs two estimates of the same emission.
   return emission(sp.material, sp.uv);
@@ -588,11 +605,14 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   out->ng = ng;
   out->frame = e.info.needs_tangent ? Frame::from_normal_tangent(ns, tangent_dir) : Frame::from_normal(ns);
   if (coat_n != Vec3(0.0f)) {
-    // The coat normal under the same orientation rules as ns.
-    if (glm::dot(coat_n, ng) < 0.0f) coat_n = -coat_n;
-    if (!(glm::dot(wo, coat_n) * glm::dot(wo, ng) > 0.0f)) coat_n = ns;
+    // The coat normal under the same orientation rules as ns (orient_normals).
+    coat_n = orient_normals(ng, coat_n, wo, false).ns;
   }
 
+  if (e.info.unlit) {  // no scattering (KHR_materials_unlit)
+    out->finalize();
+    return;
+  }
   if (e.info.custom) {
     if (options_.sampling != MicrofacetSampling::VisibleNormals) {
       Component c = e.custom_lobe;
@@ -611,7 +631,7 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   // ---- glTF core ----
   Spectrum base = m.base_color;
   if (m.base_color_texture.valid()) base *= rgb(textures_.lookup(m.base_color_texture, sp, true));
-  base = clamp01(base);
+  base = clamp01(base * rgb(sp.color));  // COLOR_0 multiplies the base colour (core glTF)
   float metallic = m.metallic;
   if (m.metallic_roughness_texture.valid()) metallic *= textures_.lookup(m.metallic_roughness_texture, sp, false).b;
   metallic = clamp01(metallic);

@@ -306,6 +306,7 @@ struct MaterialInfo {
   bool has_delta = false;      // may produce delta components
   bool alpha_tested = false;   // alphaMode MASK or BLEND: parts of the surface are see-through
   bool dispersive = false;     // KHR_materials_dispersion > 0 on a refracting solid: ior depends on the wavelength
+  bool unlit = false;          // KHR_materials_unlit: no BSDF; emitted() gives the base colour (not an area light)
   // Lobe types the material can produce (scene analysis, render/integrator.h).
   bool diffuse = false;             // a diffuse (Lambert-like) reflection lobe
   bool glossy = false;              // a non-delta, non-diffuse lobe (microfacet, Phong, Ward, ...)
@@ -316,7 +317,8 @@ struct MaterialInfo {
   bool anisotropic = false;         // azimuth-dependent lobe (needs the tangent frame)
   bool normal_mapped = false;       // a normal texture
   // Exactly Lambert(lambert_rho) everywhere, rho constant (no texture, normal
-  // map or alpha): the specialised kernels evaluate rho / pi directly.
+  // map or alpha) up to the COLOR_0 vertex colour of a core material: the
+  // specialised kernels evaluate rho x COLOR_0 / pi directly.
   bool lambert = false;
   Spectrum lambert_rho{0.0f};
 };
@@ -449,7 +451,10 @@ class Materials {
     const OrientedNormals n = orient_normals(sp.geometric_normal, sp.shading_normal, wo, true);
     out->ng = n.ng;
     out->frame = Frame::from_normal(n.ns);
-    out->rho = fast_[fast_index(sp.material)].rho;
+    const Fast& f = fast_[fast_index(sp.material)];
+    // COLOR_0 multiplies a core material's base colour (as in bsdf()).
+    // (The loader guarantees finite colours; clamped to [0, 1] as the base colour is.)
+    out->rho = f.vertex_color ? glm::clamp(f.rho * Spectrum(sp.color), Spectrum(0.0f), Spectrum(1.0f)) : f.rho;
   }
 
  private:
@@ -474,6 +479,7 @@ class Materials {
   struct Fast {
     Spectrum rho{0.0f};  // lambert_rho
     bool emissive = false;
+    bool vertex_color = false;  // rho is multiplied by COLOR_0 (core glTF materials; not ODRAZ_materials_bsdf)
   };
   size_t fast_index(int material) const {
     return material < 0 || size_t(material) + 1 >= fast_.size() ? 0 : size_t(material) + 1;

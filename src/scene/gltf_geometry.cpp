@@ -231,6 +231,15 @@ void for_each_sparse(LoadContext& ctx, const Layout& L, F&& f) {
 
 }  // namespace
 
+void check_index_view_stride(const LoadContext& ctx, const tinygltf::Accessor& a, const std::string& elem) {
+  if (a.bufferView < 0 || size_t(a.bufferView) >= ctx.model->bufferViews.size()) return;
+  const tinygltf::BufferView& v = ctx.model->bufferViews[size_t(a.bufferView)];
+  if (v.byteStride != 0)
+    ctx.fail(elem, "its buffer view " + std::to_string(a.bufferView) + " has byteStride " +
+                       std::to_string(v.byteStride) +
+                       ", which glTF allows only for vertex attributes, not indices (BUFFER_VIEW_INVALID_BYTE_STRIDE)");
+}
+
 ByteRange buffer_view_bytes(LoadContext& ctx, int index, const std::string& role) {
   const auto& views = ctx.model->bufferViews;
   if (index < 0 || size_t(index) >= views.size())
@@ -277,6 +286,7 @@ FloatArray read_float_accessor(LoadContext& ctx, int index, const std::string& r
 std::vector<uint32_t> read_index_accessor(LoadContext& ctx, int index, const std::string& role) {
   const Layout L = layout_of(ctx, index, role);
   if (L.ncomp != 1) ctx.fail(L.elem, std::string("indices must be SCALAR (got ") + type_name(L.acc->type) + ")");
+  check_index_view_stride(ctx, *L.acc, L.elem);
   if (!is_index_type(L.acc->componentType))
     ctx.fail(L.elem, std::string("indices must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT (got ") +
                          component_name(L.acc->componentType) + ")");
@@ -326,6 +336,36 @@ bool read_attribute(LoadContext& ctx, const tinygltf::Primitive& p, const std::s
     ctx.fail(prim_elem, name + " has " + std::to_string(out->count) + " elements but POSITION has " +
                             std::to_string(count));
   return true;
+}
+
+// COLOR_0 (core glTF): VEC3 or VEC4 of FLOAT, or of normalised UNSIGNED_BYTE
+// or UNSIGNED_SHORT (c / 255, c / 65535); alpha 1 for VEC3. Anything else
+// is refused naming the accessor (the spec allows only these).
+void read_colors(LoadContext& ctx, const tinygltf::Primitive& p, size_t count, const std::string& prim_elem,
+                 std::vector<Vec4>* out) {
+  auto it = p.attributes.find("COLOR_0");
+  if (it == p.attributes.end()) return;
+  const std::string role = "COLOR_0 of " + prim_elem;
+  if (it->second >= 0 && size_t(it->second) < ctx.model->accessors.size()) {
+    const auto& acc = ctx.model->accessors[size_t(it->second)];
+    const std::string elem = element_name("accessor", it->second, acc.name) + " (" + role + ")";
+    if (acc.type != TINYGLTF_TYPE_VEC3 && acc.type != TINYGLTF_TYPE_VEC4)
+      ctx.fail(elem, std::string("must be VEC3 or VEC4 (got ") + type_name(acc.type) + ")");
+    const int ct = acc.componentType;
+    const bool ok = ct == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                    (acc.normalized && (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                        ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
+    if (!ok)
+      ctx.fail(elem, std::string("must be FLOAT, or UNSIGNED_BYTE or UNSIGNED_SHORT with \"normalized\": true (got ") +
+                         component_name(ct) + (acc.normalized ? ", normalized" : "") + ")");
+  }
+  const FloatArray a = read_float_accessor(ctx, it->second, role);
+  if (a.count != count)
+    ctx.fail(prim_elem, "COLOR_0 has " + std::to_string(a.count) + " elements but POSITION has " +
+                            std::to_string(count));
+  out->assign(a.count, Vec4(1.0f));
+  for (size_t i = 0; i < a.count; ++i)
+    for (int c = 0; c < a.components; ++c) (*out)[i][c] = a.values[i * size_t(a.components) + size_t(c)];
 }
 
 template <class V, int N>
@@ -399,6 +439,7 @@ int convert_mesh(LoadContext& ctx, int index) {
     for (int t = 0; t < 2; ++t)
       if (read_attribute(ctx, gp, "TEXCOORD_" + std::to_string(t), TINYGLTF_TYPE_VEC2, nv, prim_elem, &a))
         prim.texcoords[t] = to_vectors<Vec2, 2>(a);
+    read_colors(ctx, gp, nv, prim_elem, &prim.colors);
 
     std::vector<uint32_t> seq;
     if (gp.indices >= 0) {
@@ -421,11 +462,34 @@ int convert_mesh(LoadContext& ctx, int index) {
       ctx.warn(prim_elem + ": no triangles; the primitive is skipped");
       continue;
     }
-    if (gp.material >= 0) {
-      if (size_t(gp.material) >= ctx.model->materials.size())
-        ctx.fail(prim_elem, "material " + std::to_string(gp.material) + " does not exist (the file has " +
+    int material = gp.material;
+    // KHR_materials_variants: {"mappings": [{"material": m, "variants": [v...]}, ...]}.
+    if (auto it = gp.extensions.find("KHR_materials_variants"); it != gp.extensions.end()) {
+      const std::string e = prim_elem + " KHR_materials_variants";
+      const tinygltf::Value& v = it->second;
+      if (!v.IsObject() || !v.Has("mappings") || !v.Get("mappings").IsArray())
+        ctx.fail(e, "needs \"mappings\": an array of {\"material\": m, \"variants\": [...]}");
+      const tinygltf::Value& maps = v.Get("mappings");
+      for (size_t i = 0; i < maps.ArrayLen(); ++i) {
+        const tinygltf::Value& mp = maps.Get(int(i));
+        if (!mp.IsObject() || !mp.Has("material") || !mp.Get("material").IsInt() || !mp.Has("variants") ||
+            !mp.Get("variants").IsArray())
+          ctx.fail(e, "mapping " + std::to_string(i) + " needs an integer \"material\" and a \"variants\" array");
+        const tinygltf::Value& vs = mp.Get("variants");
+        for (size_t k = 0; k < vs.ArrayLen(); ++k) {
+          const tinygltf::Value& x = vs.Get(int(k));
+          if (!x.IsInt() || x.GetNumberAsInt() < 0 || size_t(x.GetNumberAsInt()) >= ctx.scene->variants.size())
+            ctx.fail(e, "mapping " + std::to_string(i) + " names a variant that does not exist (the file has " +
+                            std::to_string(ctx.scene->variants.size()) + ")");
+          if (x.GetNumberAsInt() == ctx.variant) material = mp.Get("material").GetNumberAsInt();
+        }
+      }
+    }
+    if (material >= 0) {
+      if (size_t(material) >= ctx.model->materials.size())
+        ctx.fail(prim_elem, "material " + std::to_string(material) + " does not exist (the file has " +
                                 std::to_string(ctx.model->materials.size()) + " materials)");
-      prim.material = convert_material(ctx, gp.material);
+      prim.material = convert_material(ctx, material);
     }
     mesh.primitives.push_back(std::move(prim));
   }

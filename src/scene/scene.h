@@ -121,6 +121,9 @@ struct Material {
   TextureRef diffuse_transmission_texture;      // A
   Spectrum diffuse_transmission_color{1.0f};    // diffuseTransmissionColorFactor (linear)
   TextureRef diffuse_transmission_color_texture;  // RGB, sRGB
+  // KHR_materials_unlit: no scattering; the surface shows its base colour
+  // (x texture x COLOR_0) as emitted radiance.
+  bool unlit = false;
   // ODRAZ_materials_bsdf: when `lobe` is non-empty it replaces the core
   // material (emission and normal map still apply).
   std::string lobe;
@@ -144,6 +147,10 @@ struct Primitive {
   std::vector<Vec3> normals;      // empty: flat shading from the geometric normal
   std::vector<Vec4> tangents;     // empty: generated when a material needs them
   std::vector<Vec2> texcoords[2]; // TEXCOORD_0, TEXCOORD_1 (empty when absent)
+  // COLOR_0 as linear RGBA (a VEC3 accessor gives alpha 1; normalised
+  // integers read as c / (2^b - 1)); empty when absent, which means
+  // (1, 1, 1, 1). Core glTF multiplies the base colour and alpha by it.
+  std::vector<Vec4> colors;
   std::vector<uint32_t> indices;  // 3 per triangle
   int material = -1;              // -1: the default material (white Lambert-like core PBR)
   size_t triangle_count() const { return indices.size() / 3; }
@@ -214,6 +221,10 @@ struct Scene {
   std::vector<Camera> cameras;
   std::vector<PunctualLight> lights;
   Environment environment;
+  // KHR_materials_variants: the file's variant names, in order, and the one
+  // loaded (-1: none, the primitives' own materials).
+  std::vector<std::string> variants;
+  int variant = -1;
   // Things that were ignored while loading (animations, skins, morph targets,
   // unknown optional extensions...), one sentence each, for the CLI to print.
   std::vector<std::string> warnings;
