@@ -334,11 +334,17 @@ TEST(Material, TwoSidedFlipAndLeakRule) {
     }
   }
   // A viewer on the far side of the shading normal but the near side of the
-  // geometric one: the shading normal falls back to the geometric normal.
+  // geometric one: the shading normal is bent towards the geometric one
+  // (render/shading_normals.h) until the viewer's mirror reflection is above
+  // the surface by min(0.9 wo.z, 0.01), and no further.
   const Vec3 wo_grazing = glm::normalize(Vec3(-1.0f, 0.0f, 0.2f));
   ASSERT_LT(glm::dot(wo_grazing, sp.shading_normal), 0.0f);
   mats.bsdf(no_hit(), sp, wo_grazing, &b);
-  EXPECT_NEAR(b.frame.n.z, 1.0f, 1e-6f);
+  const Vec3 r = 2.0f * glm::dot(b.frame.n, wo_grazing) * b.frame.n - wo_grazing;
+  EXPECT_NEAR(r.z, std::min(0.9f * wo_grazing.z, 0.01f), 1e-4f);
+  EXPECT_GT(glm::dot(b.frame.n, wo_grazing), 0.0f);
+  EXPECT_GT(b.frame.n.z, sp.shading_normal.z);
+  EXPECT_NEAR(b.frame.n.y, 0.0f, 1e-6f);  // in the plane of ns and ng
 }
 
 // ---------------------------------------------------------------------------
@@ -366,12 +372,17 @@ TEST(Material, GeneratedTangentAndNormalMap) {
   // v increases along +y here, so "up" in the image (decreasing v) is -y:
   // B = w cross(N, T) = w (+y) must be -y.
   EXPECT_EQ(t.w, -1.0f);
-  // n_ts = (0, 1, 0): the shading normal tilts fully to B = -y (seen from
-  // a viewer on that side).
+  // n_ts = (0, 1, 0): the shading normal tilts fully to B = -y, then is
+  // bent back towards +z (render/shading_normals.h) until the mirror
+  // reflection of this viewer on that side (45 degrees) is above the surface:
+  // phi = (45 + acos 0.01) / 2 = 67.2 degrees from +z, towards -y.
   Bsdf b;
   const Vec3 wo = glm::normalize(Vec3(0.0f, -1.0f, 1.0f));
   mats.bsdf(hit, sp, wo, &b);
-  EXPECT_NEAR(b.frame.n.y, -1.0f, 1e-5f);
+  const float phi = 0.5f * (kPi / 4.0f + std::acos(0.01f));
+  EXPECT_NEAR(b.frame.n.y, -std::sin(phi), 1e-4f);
+  EXPECT_NEAR(b.frame.n.z, std::cos(phi), 1e-4f);
+  EXPECT_NEAR(b.frame.n.x, 0.0f, 1e-5f);
   // A flat texel (0.5, 0.5, 1) leaves the normal alone.
   s.images[0].texels = {0.5f, 0.5f, 1.0f};
   const Textures tex2(s);
