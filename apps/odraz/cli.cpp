@@ -159,6 +159,11 @@ void Command::check_repeats() const {
       throw UsageError{"option " + o->get_name() + " given " + std::to_string(o->count()) + " times (give it once)"};
 }
 
+CLI::Option* Command::positionals(const std::string& name, std::vector<std::string>* values,
+                                  const std::string& help) {
+  return app_.add_option(name, *values, help);
+}
+
 bool Command::parse(int argc, char** argv, const std::string& too_many) {
   std::vector<std::string> args;
   for (int i = argc - 1; i >= 2; --i) args.emplace_back(argv[i]);  // CLI11 takes them reversed

@@ -75,6 +75,8 @@ class Command {
   CLI::Option* flag(const std::string& names, bool* value, const std::string& help);
   // A positional argument; optional unless required.
   CLI::Option* positional(const std::string& name, std::string* value, const std::string& help, bool required);
+  // All the positional arguments after those declared before it.
+  CLI::Option* positionals(const std::string& name, std::vector<std::string>* values, const std::string& help);
 
   // Collect undeclared options as lobe parameters (odraz bsdf).
   void lobe_params() { lobe_params_ = true; }

@@ -107,7 +107,12 @@ int cmd_render(int argc, char** argv) {
   c.setting("--rr-depth", &rs.rr_depth, r::kRrDepthLimit, "Russian roulette from this bounce on");
   c.setting("-t,--threads", &rs.threads, r::kThreadsLimit, "worker threads", "0: all cores");
   int seed = int(r::kSeedLimit.initial);
+  int rank_timeout = int(r::kRankTimeoutLimit.initial);
   c.setting("--seed", &seed, r::kSeedLimit, "random seed (the image depends only on seed and spp)");
+  c.setting("--sample-offset", &rs.sample_offset, r::kSampleOffsetLimit,
+            "render the samples K..K+spp-1 of the sequence (K even),\njobs to combine with `odraz merge`", "0");
+  c.setting("--rank-timeout", &rank_timeout, r::kRankTimeoutLimit,
+            "under mpirun: seconds a rank waits for the others beyond\nits own part of a pass, then ends the job (exit 1)");
   c.text("-c,--camera", &camera, "NAME|INDEX",
          "camera by name or index (none in the file: one framing\nthe scene)", "the first");
   c.integer("--scene", &scene_index, -1, 1 << 20, "which glTF scene of the file (-1: its default scene)", "-1");
@@ -170,6 +175,7 @@ int cmd_render(int argc, char** argv) {
   rs.spp = budget && !c.given(spp_opt) ? int(r::kSppLimit.max) : spp;
   rs.seed = uint64_t(seed);
   rs.spectral = spectral;
+  rs.merge_channels = !half;  // the merge channels are float (render/merge.h): none in a half file
   if (!integrator.empty()) {
     auto k = render::parse_integrator(integrator);
     if (!k) throw UsageError{"--integrator must be path, direct, albedo, normal or depth, got '" + integrator + "'"};
@@ -208,6 +214,9 @@ int cmd_render(int argc, char** argv) {
     }
   }
 
+  if (rs.sample_offset % 2 != 0)
+    throw UsageError{"--sample-offset must be even (whole batch pairs of the error estimate), got " +
+                     std::to_string(rs.sample_offset)};
   if ((resume || c.given(ck_opt)) && adaptive)
     throw UsageError{"--checkpoint and --resume cannot be combined with --adaptive (an adaptive render's passes "
                      "are not whole samples per pixel)"};
@@ -292,9 +301,10 @@ int cmd_render(int argc, char** argv) {
   // textures, so an edited .bin or image changes it), of the environment
   // map's and measured-BRDF files' bytes, and the options that change the
   // scene after loading (docs/robustness.md).
+  // It is also the odraz:settingsKey attribute's (odraz merge compares it).
   std::optional<render::Checkpoint> resumed;
-  std::string checkpoint_key;
-  if (resume || checkpoint_every > 0.0) {
+  std::string checkpoint_key, settings_key;
+  {
     auto file_hash = [](const std::string& path) {
       std::ifstream f(path, std::ios::binary);
       const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -313,6 +323,7 @@ int cmd_render(int argc, char** argv) {
       if (m.lobe == "measured" && it != m.lobe_params.end()) fp += " measured " + file_hash(it->second.text);
     }
     checkpoint_key = render::checkpoint_key(rs, fp);
+    settings_key = render::settings_key(rs, fp);
   }
   if (resume) {
     resumed = render::read_checkpoint(checkpoint_path, checkpoint_key);
@@ -376,7 +387,7 @@ int cmd_render(int argc, char** argv) {
   if (tty && !quiet) std::fputc('\n', stderr);
 
   // ---- write -----------------------------------------------------------------------
-  const image::Attributes attrs = render::exr_attributes(scene_path, rs, result);
+  const image::Attributes attrs = render::exr_attributes(scene_path, rs, result, settings_key);
   image::write_exr(out_path, result.image, attrs, half ? image::PixelType::Half : image::PixelType::Float);
   if (!preview.empty()) image::write_png_preview(preview, result.image, float(exposure));
   // A complete render needs its checkpoint no more; a partial one keeps it.

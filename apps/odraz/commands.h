@@ -10,5 +10,6 @@ int cmd_info(int argc, char** argv);
 int cmd_bsdf(int argc, char** argv);
 int cmd_fit(int argc, char** argv);
 int cmd_study(int argc, char** argv);
+int cmd_merge(int argc, char** argv);
 
 }  // namespace odraz::cli

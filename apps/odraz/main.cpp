@@ -23,6 +23,7 @@ const char* kUsage =
     "  fit DATA          fit an analytic model to measured BRDF data (--model ...);\n"
     "                    --study OUT fits every model to every shared-asset material\n"
     "  study SCENE       what accuracy costs in time: error vs time of the renderer's knobs\n"
+    "  merge OUT IN...   merge renders of disjoint samples (--sample-offset) into one EXR\n"
     "\n"
     "exit codes: 0 success, 1 runtime failure, 2 bad input or usage\n";
 
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     if (cmd == "bsdf") return odraz::cli::cmd_bsdf(argc, argv);
     if (cmd == "fit") return odraz::cli::cmd_fit(argc, argv);
     if (cmd == "study") return odraz::cli::cmd_study(argc, argv);
+    if (cmd == "merge") return odraz::cli::cmd_merge(argc, argv);
     std::fprintf(stderr, "odraz: unknown command '%s' (try odraz --help)\n", cmd.c_str());
     return odraz::kExitInput;
   } catch (const odraz::cli::UsageError& e) {

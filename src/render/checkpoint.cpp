@@ -20,11 +20,10 @@ constexpr char kMagic[8] = {'O', 'D', 'R', 'A', 'Z', 'C', 'K', 'P'};
 constexpr uint32_t kVersion = 1;
 }  // namespace
 
-std::string checkpoint_key(const RenderSettings& s, const std::string& scene_fingerprint) {
+std::string settings_key(const RenderSettings& s, const std::string& scene_fingerprint) {
   std::ostringstream k;
   k << "scene=" << scene_fingerprint << "\n"
     << "size=" << s.width << "x" << s.height << "\n"
-    << "seed=" << s.seed << "\n"
     << "integrator=" << to_string(s.integrator) << "\n"
     << "sampler=" << to_string(s.sampler) << "\n"
     << "filter=" << to_string(s.filter) << "\n"
@@ -32,10 +31,16 @@ std::string checkpoint_key(const RenderSettings& s, const std::string& scene_fin
     << "rr_depth=" << s.rr_depth << "\n"
     << "camera=" << s.camera << "\n"
     << "default_light=" << (s.default_light ? 1 : 0) << "\n"
+    << "spectral=" << (s.spectral ? 1 : 0) << "\n"
     << "aovs=";
   for (size_t i = 0; i < s.aovs.size(); ++i) k << (i ? "," : "") << to_string(s.aovs[i]);
   k << "\n";
   return k.str();
+}
+
+std::string checkpoint_key(const RenderSettings& s, const std::string& scene_fingerprint) {
+  return settings_key(s, scene_fingerprint) + "seed=" + std::to_string(s.seed) + "\n" +
+         "sample_offset=" + std::to_string(s.sample_offset) + "\n";
 }
 
 // The Film's private arrays, in file order.

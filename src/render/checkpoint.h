@@ -30,7 +30,8 @@ struct Checkpoint {
 };
 
 // The key for `settings` and a fingerprint of the scene's inputs (computed
-// by the caller, e.g. a hash of the scene file and the environment options).
+// by the caller, e.g. a hash of the scene file and the environment options):
+// settings_key (renderer.h) and the seed and the sample offset.
 std::string checkpoint_key(const RenderSettings& settings, const std::string& scene_fingerprint);
 
 // Writes atomically: a temporary file beside `path`, flushed to the disk,

@@ -1,13 +1,17 @@
 // render/exr_attributes.cpp: the odraz:* EXR metadata (renderer.h exr_attributes).
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <limits>
+
+#include "render/merge.h"
 
 namespace odraz::render {
 
 const char* version() { return ODRAZ_VERSION; }
 
-image::Attributes exr_attributes(const std::string& scene_path, const RenderSettings& rs, const RenderResult& result) {
+image::Attributes exr_attributes(const std::string& scene_path, const RenderSettings& rs, const RenderResult& result,
+                                 const std::string& settings_key) {
   image::Attributes attrs;
   attrs["odraz:version"] = std::string(ODRAZ_VERSION);
   attrs["odraz:scene"] = scene_path;
@@ -31,6 +35,11 @@ image::Attributes exr_attributes(const std::string& scene_path, const RenderSett
   attrs["odraz:adaptive"] = rs.adaptive ? 1 : 0;
   // 1: the scene had no light of any kind and was lit by the default white sky (renderer.h default_light).
   attrs["odraz:defaultLight"] = result.default_light_used ? 1 : 0;
+  // The samples taken, for odraz merge (merge.h): indices K..K+spp-1 of the seed's sequence.
+  attrs["odraz:sampleOffset"] = rs.sample_offset;
+  attrs["odraz:sampleRanges"] = format_ranges(
+      {SampleRange{int64_t(rs.seed), rs.sample_offset, int64_t(rs.sample_offset) + std::max(result.samples, 1) - 1}});
+  if (!settings_key.empty()) attrs["odraz:settingsKey"] = settings_key;
   if (rs.time_budget > 0.0) attrs["odraz:timeBudgetSeconds"] = float(rs.time_budget);
   if (rs.target_error > 0.0) attrs["odraz:targetError"] = float(rs.target_error);
   // OpenEXR's standard attributes (docs/output.md): the RGB space, and the

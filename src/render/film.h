@@ -30,6 +30,7 @@
 // summed over an image it is a precise estimate (error_estimate()).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -160,6 +161,78 @@ class Film {
     if (!std::isfinite(e.upper_relative_rmse) || !std::isfinite(e.qmc_factor)) e = ErrorEstimate{};
     return e;
   }
+  // One pixel's sums: what two films of disjoint samples add up to the
+  // film of all of them (odraz merge, render/merge.h; the reduction across
+  // processes, render/distributed.h). count as a double (exact below 2^53).
+  struct PixelSums {
+    DVec3 sum{0.0}, sum2{0.0}, sum_odd{0.0};
+    double count = 0.0;
+    DVec3 albedo{0.0}, normal{0.0};
+    double depth = 0.0;
+  };
+  PixelSums sums(int x, int y) const {
+    const size_t i = index(x, y);
+    PixelSums p{sum_[i], sum2_[i], sum_odd_[i], double(count_[i]), DVec3(0.0), DVec3(0.0), 0.0};
+    if (!albedo_.empty()) {
+      p.albedo = albedo_[i];
+      p.normal = normal_[i];
+      p.depth = depth_[i];
+    }
+    return p;
+  }
+  // Adds another film's sums of the same pixel. The batch parity (sample
+  // index parity = count parity, film.h top) holds when every film but the
+  // one of the highest indices has an even count.
+  // Guard: the count saturates at 2^32 - 1 (a render holds at most 2^31).
+  void add_sums(int x, int y, const PixelSums& p) {
+    const size_t i = index(x, y);
+    sum_[i] += p.sum;
+    sum2_[i] += p.sum2;
+    sum_odd_[i] += p.sum_odd;
+    count_[i] = uint32_t(std::clamp(double(count_[i]) + p.count, 0.0, 4294967295.0));
+    if (!albedo_.empty()) {
+      albedo_[i] += p.albedo;
+      normal_[i] += p.normal;
+      depth_[i] += p.depth;
+    }
+  }
+  // The whole film as doubles, pixel after pixel (kStateDoubles per pixel,
+  // kStateDoublesAov with AOVs; the layout of PixelSums), for a sum across
+  // processes: add_state(a) + add_state(b) == the film of both.
+  static constexpr size_t kStateDoubles = 10, kStateDoublesAov = 17;
+  size_t state_size() const {
+    return size_t(width_) * size_t(height_) * (has_aovs() ? kStateDoublesAov : kStateDoubles);
+  }
+  void export_state(double* out) const {
+    const size_t k = has_aovs() ? kStateDoublesAov : kStateDoubles;
+    for (int y = 0; y < height_; ++y)
+      for (int x = 0; x < width_; ++x) {
+        const PixelSums p = sums(x, y);
+        double* o = out + index(x, y) * k;
+        const double v[kStateDoublesAov] = {p.sum.x,    p.sum.y,    p.sum.z,    p.sum2.x,   p.sum2.y,    p.sum2.z,
+                                            p.sum_odd.x, p.sum_odd.y, p.sum_odd.z, p.count,    p.albedo.x,  p.albedo.y,
+                                            p.albedo.z, p.normal.x, p.normal.y, p.normal.z, p.depth};
+        std::copy(v, v + k, o);
+      }
+  }
+  void add_state(const double* in) {
+    const size_t k = has_aovs() ? kStateDoublesAov : kStateDoubles;
+    for (int y = 0; y < height_; ++y)
+      for (int x = 0; x < width_; ++x) {
+        const double* v = in + index(x, y) * k;
+        PixelSums p{DVec3(v[0], v[1], v[2]), DVec3(v[3], v[4], v[5]), DVec3(v[6], v[7], v[8]), v[9],
+                    DVec3(0.0), DVec3(0.0), 0.0};
+        if (k == kStateDoublesAov) {
+          p.albedo = DVec3(v[10], v[11], v[12]);
+          p.normal = DVec3(v[13], v[14], v[15]);
+          p.depth = v[16];
+        }
+        add_sums(x, y, p);
+      }
+  }
+  // Back to no samples (the film of the next pass).
+  void clear() { *this = Film(width_, height_, has_aovs()); }
+
   DVec3 albedo(int x, int y) const { return aov_mean(albedo_, x, y); }
   DVec3 normal(int x, int y) const { return aov_mean(normal_, x, y); }
   double depth(int x, int y) const {

@@ -8,11 +8,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "common/error.h"
 #include "render/film.h"
 #include "render/lights.h"
 #include "render/material.h"
+#include "render/merge.h"
 #include "render/texture.h"
 
 namespace odraz::render {
@@ -103,6 +105,11 @@ void validate(const RenderSettings& s, const scene::Scene& scene) {
       fail("the film to resume holds " + std::to_string(s.resume_samples) + " samples per pixel, more than " +
            std::to_string(s.spp));
   }
+  check(kSampleOffsetLimit, s.sample_offset);
+  if (s.sample_offset % 2 != 0)
+    fail("sample-offset must be even (whole batch pairs of the error estimate), got " + std::to_string(s.sample_offset));
+  if (s.exchange && s.adaptive)
+    fail("adaptive sampling cannot be distributed (its passes depend on the whole image)");
   if (s.camera < -1 || (s.camera >= 0 && size_t(s.camera) >= scene.cameras.size()))
     fail("camera " + std::to_string(s.camera) + " does not exist (the scene has " +
          std::to_string(scene.cameras.size()) + ")");
@@ -250,9 +257,13 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   const auto t_render = Clock::now();
   const bool timed = settings.time_budget > 0.0, targeted = settings.target_error > 0.0;
   const bool adaptive = settings.adaptive;
+  PassExchange* const exchange = settings.exchange;
+  // Rank 0 (or a render alone) decides the passes and holds the sums.
+  const bool root = !exchange || exchange->rank() == 0;
   const uint64_t P = uint64_t(settings.width) * uint64_t(settings.height);
   const uint64_t cap = uint64_t(settings.spp) * P;
   const int warmup = adaptive ? std::min(kAdaptiveWarmup, settings.spp) : settings.spp;
+  const uint32_t offset = uint32_t(settings.sample_offset);  // sample index of the first sample
   std::vector<uint32_t> pixel_end;  // adaptive passes: each pixel's sample count after the pass
   // Samples per pixel (the average once adaptive); a resumed render starts
   // after the samples its film holds (uniform passes only: validate()).
@@ -262,8 +273,13 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   int pass_spp = 1;
   int target_cap = 1 << 30;         // --target-error: samples per pixel still needed
   double seconds_per_spp = 0.0;     // measured on the last pass
+  double other_rays = 0.0;          // distributed: the other ranks' rays
+  // A stop decided after a pass (target error reached, deadline passed),
+  // served at the start of the next one.
+  std::optional<StopReason> pending;
+  Film pass_film = exchange ? Film(settings.width, settings.height, want_aovs) : Film();
   result.stopped = StopReason::Samples;
-  auto run_pass = [&](uint32_t s0, uint32_t s1, const uint32_t* ends) {
+  auto run_pass = [&](Film& into, uint32_t s0, uint32_t s1, const uint32_t* ends) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         PathStats stats;
@@ -273,40 +289,66 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
           job.s1 = s1;
           job.pixel_end = ends;
           job.stride = settings.width;
-          kernel(kp, job, film, stats);
+          kernel(kp, job, into, stats);
         }
         rays.fetch_add(stats.rays, std::memory_order_relaxed);
         closest_rays.fetch_add(stats.closest, std::memory_order_relaxed);
       });
     });
   };
-  while (total < cap) {
-    // The stop flag ends the render between passes; the first pass always
-    // completes, so an interrupted render still writes a whole image of at
-    // least one sample per pixel.
-    if (stop && stop->load() && done > 0) {
-      result.stopped = StopReason::Interrupted;
-      break;
-    }
-    // Time budget: how many samples per pixel fit before the deadline at the
-    // measured rate; none: stop.
+  for (;;) {
+    // Rank 0 plans the pass: a stop, or the uniform pass's sample indices.
+    PassOrder order;
     double fits = 1e9;
-    if (timed && done >= 2) {
-      const double left = settings.time_budget - seconds_since(t_render);
-      fits = seconds_per_spp > 0.0 ? left / seconds_per_spp : 1e9;
-      if (fits < 1.0) {
-        result.stopped = StopReason::Time;
-        break;
+    auto stop_with = [&](StopReason r) {
+      order.stop = true;
+      order.reason = int(r);
+    };
+    if (root) {
+      if (pending) stop_with(*pending);
+      else if (total >= cap) stop_with(StopReason::Samples);
+      // The stop flag ends the render between passes; the first pass always
+      // completes, so an interrupted render still writes a whole image of at
+      // least one sample per pixel.
+      else if (stop && stop->load() && done > 0) stop_with(StopReason::Interrupted);
+      else if (timed && done >= 2) {
+        // Time budget: how many samples per pixel fit before the deadline at
+        // the measured rate; none: stop.
+        const double left = settings.time_budget - seconds_since(t_render);
+        fits = seconds_per_spp > 0.0 ? left / seconds_per_spp : 1e9;
+        if (fits < 1.0) stop_with(StopReason::Time);
       }
+      if (!order.stop && (!adaptive || done < warmup)) {
+        int n = std::min({settings.spp - done, pass_spp, warmup - done, target_cap});
+        // Plan the pass to end by the deadline, in whole batch pairs.
+        n = std::max(1, std::min(n, int(std::min(fits, 1e9))));
+        if (n >= 2) n &= ~1;
+        order.s0 = offset + uint32_t(done);
+        order.s1 = offset + uint32_t(done + n);
+      }
+    }
+    uint32_t share0 = order.s0, share1 = order.s1;
+    if (exchange) order = exchange->agree(order, &share0, &share1);
+    if (order.stop) {
+      result.stopped = StopReason(order.reason);
+      break;
     }
     const auto t_pass = Clock::now();
     uint64_t added = 0;
-    if (!adaptive || done < warmup) {
-      int n = std::min({settings.spp - done, pass_spp, warmup - done, target_cap});
-      // Plan the pass to end by the deadline, in whole batch pairs.
-      n = std::max(1, std::min(n, int(std::min(fits, 1e9))));
-      if (n >= 2) n &= ~1;
-      run_pass(uint32_t(done), uint32_t(done + n), nullptr);
+    if (exchange) {
+      // This rank's share into a fresh pass film; the sums go to rank 0.
+      pass_film.clear();
+      const uint64_t rays_before = rays.load();
+      run_pass(pass_film, share0, share1, nullptr);
+      const PassReport report{seconds_since(t_pass), double(share1 - share0), double(rays.load() - rays_before)};
+      other_rays += exchange->reduce(pass_film, report, &film) - report.rays;
+      const int n = int(order.s1 - order.s0);
+      done += n;
+      added = uint64_t(n) * P;
+      total += added;
+    } else if (!adaptive || done < warmup) {
+      const int n = int(order.s1 - order.s0);
+      run_pass(film, order.s0, order.s1, nullptr);
       done += n;
       added = uint64_t(n) * P;
       total += added;
@@ -321,27 +363,29 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
       if (budget < 2) break;
       added = adaptive_targets(film, budget, &pixel_end);
       if (added == 0) break;  // Guard: nothing left to place (a black image)
-      run_pass(0, 0, pixel_end.data());
+      run_pass(film, 0, 0, pixel_end.data());
       total += added;
       done = int(total / P);
     }
+    ++pass;
+    if (!root) continue;  // rank 0 alone measures, reports and decides
     const double dt = seconds_since(t_pass);
     seconds_per_spp = dt / (double(added) / double(P));
-    if (pass > 0 && dt < 0.25) pass_spp = std::min(pass_spp * 2, 256);
+    if (pass > 1 && dt < 0.25) pass_spp = std::min(pass_spp * 2, 256);
     else if (dt > 1.0) pass_spp = std::max(pass_spp / 2, 1);
-    ++pass;
     double estimate = -1.0, upper = -1.0;
     if (timed || targeted) {
       const ErrorEstimate e = film.error_estimate(settings.sampler == SamplerKind::Sobol);
       estimate = e.relative_rmse;
       upper = e.upper_relative_rmse;
     }
-    if (progress) progress({done, settings.spp, seconds_since(t_render), rays.load(), estimate});
+    if (progress)
+      progress({done, settings.spp, seconds_since(t_render), rays.load() + uint64_t(other_rays), estimate});
     if (settings.on_pass) settings.on_pass(film, done);
     if (targeted && done >= kMinTargetSamples) {
       if (upper <= settings.target_error) {
-        result.stopped = StopReason::TargetError;
-        break;
+        pending = StopReason::TargetError;
+        continue;
       }
       // Error ~ 1/sqrt(n): about n (u / (0.9 target))^2 samples bring the
       // bound u to 0.9 x target; the next pass takes at most what is still
@@ -350,20 +394,28 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
       const double missing = std::max(2.0, std::ceil(need) - double(done));
       target_cap = std::max(2, int(std::min(missing + 1.0, 1e9)) & ~1);
     }
-    if (timed && seconds_since(t_render) >= settings.time_budget && done >= 2) {
-      result.stopped = StopReason::Time;
-      break;
-    }
+    if (timed && seconds_since(t_render) >= settings.time_budget && done >= 2) pending = StopReason::Time;
   }
+  // Every rank is still there before rank 0 writes anything.
+  if (exchange) exchange->finish();
   result.total_samples = total;
   result.render_seconds = seconds_since(t_render);
   result.samples = done;
   result.partial = result.stopped == StopReason::Interrupted;
-  result.rays = rays.load();
+  result.rays = rays.load() + uint64_t(other_rays);
   result.closest_rays = closest_rays.load();
+  if (!root) return result;
 
-  // The image.
-  image::FloatImage& img = result.image;
+  const ErrorEstimate err = film.error_estimate(settings.sampler == SamplerKind::Sobol);
+  result.relative_rmse = err.relative_rmse;
+  result.qmc_factor = err.qmc_factor;
+  result.upper_relative_rmse = err.upper_relative_rmse;
+  result.image = film_image(film, settings, ctx.spectral, err);
+  return result;
+}
+
+image::FloatImage film_image(const Film& film, const RenderSettings& settings, bool spectral, const ErrorEstimate& err) {
+  image::FloatImage img;
   img.width = settings.width;
   img.height = settings.height;
   img.channel_names = {"R", "G", "B"};
@@ -377,18 +429,16 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
         break;
     }
   }
+  if (settings.merge_channels)
+    img.channel_names.insert(img.channel_names.end(), kMergeChannels.begin(), kMergeChannels.end());
   const size_t nc = img.channel_names.size();
   img.pixels.assign(size_t(img.width) * size_t(img.height) * nc, 0.0f);
   // Guard: every stored value is finite (a non-finite one becomes 0).
   auto fin = [](double v) { return std::isfinite(v) ? float(v) : 0.0f; };
-  const ErrorEstimate err = film.error_estimate(settings.sampler == SamplerKind::Sobol);
-  result.relative_rmse = err.relative_rmse;
-  result.qmc_factor = err.qmc_factor;
-  result.upper_relative_rmse = err.upper_relative_rmse;
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
       float* px = img.pixels.data() + (size_t(y) * size_t(img.width) + size_t(x)) * nc;
-      const DVec3 m = ctx.spectral && settings.clip_to_gamut ? clip_to_gamut(film.mean(x, y)) : film.mean(x, y);
+      const DVec3 m = spectral && settings.clip_to_gamut ? clip_to_gamut(film.mean(x, y)) : film.mean(x, y);
       const DVec3 v = film.variance_of_mean(x, y) * err.qmc_factor;
       size_t c = 0;
       for (int k = 0; k < 3; ++k) px[c++] = fin(m[k]);
@@ -410,9 +460,24 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
             break;
         }
       }
+      if (!settings.merge_channels) continue;
+      // The merge channels (merge.h): the mean's remainder beyond the stored
+      // float R, G, B, the batch difference m0 - m1, s^2 / n, the count.
+      const DVec3 raw = film.mean(x, y);
+      const Film::PixelSums p = film.sums(x, y);
+      DVec3 d(0.0);
+      if (p.count >= 2.0) {
+        const double n1 = std::floor(p.count / 2.0), n0 = p.count - n1;
+        d = (p.sum - p.sum_odd) / n0 - p.sum_odd / n1;
+      }
+      const DVec3 vm = film.variance_of_mean(x, y);
+      for (int k = 0; k < 3; ++k) px[c++] = fin(raw[k] - double(px[k]));
+      for (int k = 0; k < 3; ++k) px[c++] = fin(d[k]);
+      for (int k = 0; k < 3; ++k) px[c++] = fin(vm[k]);
+      px[c++] = float(p.count);
     }
   }
-  return result;
+  return img;
 }
 
 }  // namespace odraz::render

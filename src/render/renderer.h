@@ -68,6 +68,7 @@
 #include "geometry/geometry.h"
 #include "image/image_io.h"
 #include "render/camera.h"
+#include "render/exchange.h"
 #include "render/film.h"
 #include "render/integrator.h"
 #include "render/sampler.h"
@@ -102,6 +103,14 @@ inline constexpr SettingLimit kMaxDepthLimit{"max-depth", 0, 100000, 64};
 inline constexpr SettingLimit kRrDepthLimit{"rr-depth", 1, 100000, 5};
 inline constexpr SettingLimit kThreadsLimit{"threads", 0, 4096, 0};
 inline constexpr SettingLimit kSeedLimit{"seed", 0, 2147483647, 0};
+// The first sample index (`--sample-offset`: samples K..K+spp-1 of the same
+// sequence, for jobs merged later; render/merge.h). Even, so each job's
+// samples are whole batch pairs of the error estimate (film.h); up to 2^30
+// (with spp < 2^24 every index fits the 32-bit sample index).
+inline constexpr SettingLimit kSampleOffsetLimit{"sample-offset", 0, int64_t(1) << 30, 0};
+// Seconds a rank of a distributed render waits for the others beyond the
+// time of its own share of a pass before it ends the job (exit 1).
+inline constexpr SettingLimit kRankTimeoutLimit{"rank-timeout", 1, 86400, 60};
 
 struct RenderSettings {
   int width = int(kWidthLimit.initial), height = int(kHeightLimit.initial);
@@ -109,6 +118,7 @@ struct RenderSettings {
   int max_depth = int(kMaxDepthLimit.initial);   // maximum number of scattering events of a path
   int rr_depth = int(kRrDepthLimit.initial);     // Russian roulette from this bounce on
   uint64_t seed = uint64_t(kSeedLimit.initial);
+  int sample_offset = int(kSampleOffsetLimit.initial);  // samples [sample_offset, sample_offset + spp)
   int threads = int(kThreadsLimit.initial);      // 0: all hardware threads
   IntegratorKind integrator = IntegratorKind::Path;
   SamplerKind sampler = SamplerKind::Sobol;
@@ -148,6 +158,12 @@ struct RenderSettings {
   // RenderResult::default_light_used says so. false: such a scene renders
   // black.
   bool default_light = true;
+  // Append the channels an exact merge needs (merge_channel_names(), render/merge.h).
+  bool merge_channels = false;
+  // A distributed render (render/exchange.h): this process is one rank of
+  // it. Rank 0 returns the image; the other ranks return no image. Uniform
+  // passes only (validate() refuses adaptive).
+  PassExchange* exchange = nullptr;
 };
 
 inline constexpr int kMinTargetSamples = 8;
@@ -207,9 +223,25 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
 //   for a seed beyond 2^31 - 1),
 //   odraz:relativeRmseEstimate, odraz:relativeRmseUpper, odraz:transport
 //   (rgb | spectral), odraz:stoppedBy, odraz:adaptive (0/1), and
-//   odraz:timeBudgetSeconds / odraz:targetError when those budgets were set.
+//   odraz:timeBudgetSeconds / odraz:targetError when those budgets were set,
+//   odraz:sampleOffset and odraz:sampleRanges (the samples taken,
+//   "SEED:FIRST-LAST"), and, when `settings_key` is given (settings_key()),
+//   odraz:settingsKey (what odraz merge compares; docs/output.md).
 image::Attributes exr_attributes(const std::string& scene_path, const RenderSettings& settings,
-                                 const RenderResult& result);
+                                 const RenderResult& result, const std::string& settings_key = "");
+
+// Everything the image depends on but the seed and the sample range, as
+// "name=value" lines: the scene's fingerprint (computed by the caller: a
+// hash of the scene's files and of the options that change it), the size
+// and the settings. The checkpoint key adds the seed and the range
+// (checkpoint.h), odraz merge compares it (merge.h).
+std::string settings_key(const RenderSettings& settings, const std::string& scene_fingerprint);
+
+// The image of a film (the channels above, the variance AOV scaled by the
+// estimate's qmc_factor, spectral renders clipped to the gamut when
+// settings.clip_to_gamut), and with settings.merge_channels the merge
+// channels after them (merge.h). render() and odraz merge build it.
+image::FloatImage film_image(const Film& film, const RenderSettings& settings, bool spectral, const ErrorEstimate& err);
 
 // The project version (odraz:version), e.g. "0.1.0".
 const char* version();
