@@ -10,6 +10,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(ODRAZ_BUILD_RENDERER "Build the renderer (needs Embree, OpenImageIO, tinygltf, TBB)" ON)
 option(ODRAZ_BUILD_TESTS "Build the test suite" ON)
 option(ODRAZ_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# MPI (Open MPI from Debian: libopenmpi-dev): `mpirun -n N odraz render`
+# (src/mpi/, docs/distributed.md). On by default when CMake finds an MPI.
+if(NOT DEFINED ODRAZ_WITH_MPI)
+  find_package(MPI QUIET COMPONENTS CXX)
+endif()
+option(ODRAZ_WITH_MPI "Distributed rendering with MPI (mpirun -n N odraz render)" ${MPI_CXX_FOUND})
 option(ODRAZ_FUZZ "Build only the libFuzzer target of the glTF loader (clang; see fuzz/README.md)" OFF)
 
 include(GNUInstallDirs)
@@ -45,6 +51,9 @@ if(ODRAZ_BUILD_RENDERER)
   find_package(TinyGLTF REQUIRED)
   find_package(TBB REQUIRED)
   find_package(Threads REQUIRED)
+  if(ODRAZ_WITH_MPI)
+    find_package(MPI REQUIRED COMPONENTS CXX)
+  endif()
   # Debian's OpenImageIO target names /usr/include/opencv4 (an OpenCV it does
   # not need us to have): drop that path from the imported target.
   foreach(_oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)

@@ -6,6 +6,10 @@ target_link_libraries(odraz PRIVATE odraz_render odraz_fit odraz_warnings CLI11:
 # No path is compiled in: the executable finds its data from its own location
 # (odraz/data_dir.h), so an installed prefix can be moved.
 target_compile_definitions(odraz PRIVATE ODRAZ_VERSION="${PROJECT_VERSION}")
+if(ODRAZ_WITH_MPI)
+  target_link_libraries(odraz PRIVATE odraz_mpi)
+  target_compile_definitions(odraz PRIVATE ODRAZ_WITH_MPI=1)
+endif()
 set_target_properties(odraz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/odraz)
 
 # odraz's data, the one list of it: installed to PREFIX/share/odraz, and laid

@@ -4,6 +4,7 @@
 #   geometry the only code that knows Embree
 #   image    the only code that knows OpenImageIO
 #   render   integrators, lights, samplers, film
+#   mpi      distributed rendering over MPI (optional: ODRAZ_WITH_MPI); CLI only
 #   fit      fitting analytic models to measured BRDFs (Ceres); CLI and tests only
 #   api      odraz::render, the installed shared library (include/odraz/render.h)
 #
@@ -35,6 +36,13 @@ target_link_libraries(odraz_integrator PUBLIC odraz_geometry odraz_image odraz_s
                       PRIVATE odraz_warnings)
 # odraz:version in the EXR attributes (render/exr_attributes.cpp).
 target_compile_definitions(odraz_integrator PRIVATE ODRAZ_VERSION="${PROJECT_VERSION}")
+
+# mpi: render::PassExchange over MPI (the only code that knows MPI), linked
+# by the CLI only; without it `odraz render` is the same program minus mpirun.
+if(ODRAZ_WITH_MPI)
+  add_library(odraz_mpi STATIC mpi/mpi_exchange.cpp)
+  target_link_libraries(odraz_mpi PUBLIC odraz_integrator PRIVATE MPI::MPI_CXX odraz_warnings)
+endif()
 
 add_library(odraz_render INTERFACE)
 target_link_libraries(odraz_render INTERFACE odraz_integrator odraz_geometry odraz_image odraz_scene odraz_common)

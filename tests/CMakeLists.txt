@@ -15,7 +15,12 @@ function(odraz_add_test_dir dir label)
     target_compile_definitions(${_target} PRIVATE
       ODRAZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       ODRAZ_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60)
+    if(dir STREQUAL "mpi")
+      gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60
+        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
+    else()
+      gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60)
+    endif()
   endforeach()
 endfunction()
 
@@ -32,6 +37,17 @@ if(ODRAZ_BUILD_RENDERER)
       add_dependencies(${_cli_test} odraz)
     endif()
   endforeach()
+  # mpirun -n 2 odraz render (tests/mpi): skipped, saying so, without MPI.
+  # mpirun refuses root (CI runs as root) unless allowed; LeakSanitizer is
+  # off for the ranks, whose Open MPI allocations outlive MPI_Finalize (the
+  # sanitize preset would fail every rank at exit otherwise).
+  odraz_add_test_dir(mpi mpi odraz_render)
+  if(TARGET mpi_test_mpi_render)
+    add_dependencies(mpi_test_mpi_render odraz)
+    if(ODRAZ_WITH_MPI)
+      target_compile_definitions(mpi_test_mpi_render PRIVATE ODRAZ_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    endif()
+  endif()
   if(TARGET cli_test_exrdiff)
     add_dependencies(cli_test_exrdiff exrdiff)
   endif()

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -23,6 +24,9 @@
 #include "render/renderer.h"
 #include "odraz/params.h"
 #include "scene/gltf_loader.h"
+#ifdef ODRAZ_WITH_MPI
+#include "mpi/mpi_exchange.h"
+#endif
 
 namespace odraz::cli {
 namespace {
@@ -71,6 +75,32 @@ std::string format_duration(double s) {
   if (s < 60) std::snprintf(buf, sizeof buf, "%.1fs", s);
   else std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
   return buf;
+}
+
+
+// An MPI session when an MPI launcher started this process with more than
+// one rank (src/mpi/); without MPI support, a launch of several ranks is
+// refused rather than run as that many identical renders.
+std::unique_ptr<render::PassExchange> start_distributed(int& argc, char**& argv, int timeout_seconds) {
+#ifdef ODRAZ_WITH_MPI
+  return mpi::start_if_launched(&argc, &argv, double(timeout_seconds));
+#else
+  (void)argc, (void)argv, (void)timeout_seconds;
+  if (render::launched_ranks() > 1)
+    throw RuntimeError("started by mpirun with " + std::to_string(render::launched_ranks()) +
+                       " ranks, but this odraz was built without MPI (configure with -DODRAZ_WITH_MPI=ON)");
+  return nullptr;
+#endif
+}
+
+[[noreturn]] void abort_distributed(render::PassExchange& exchange, int code, const std::string& message) {
+  const std::string m = "rank " + std::to_string(exchange.rank()) + ": " + message;
+#ifdef ODRAZ_WITH_MPI
+  static_cast<mpi::Session&>(exchange).abort(code, m);
+#else
+  std::fprintf(stderr, "odraz render: error: %s\n", m.c_str());
+  std::_Exit(code);
+#endif
 }
 
 }  // namespace
@@ -222,205 +252,226 @@ int cmd_render(int argc, char** argv) {
                      "are not whole samples per pixel)"};
   const std::string checkpoint_path = out_path + ".checkpoint";
 
-  check_writable_path(out_path);
-  if (!preview.empty()) check_writable_path(preview);
+  // ---- distributed (mpirun, srun) -------------------------------------------------
+  // Under an MPI launcher with more than one rank: rank 0 writes every file
+  // and prints; the other ranks render their shares only (render/exchange.h).
+  // A failure on any rank after MPI started ends the whole job (MPI_Abort
+  // with the exit code), since the others would wait for it.
+  std::unique_ptr<render::PassExchange> exchange = start_distributed(argc, argv, rank_timeout);
+  rs.exchange = exchange.get();
+  const bool root = !exchange || exchange->rank() == 0;
+  if (!root) quiet = true, verbose = false, preview.clear();
+  try {
+    if (root) check_writable_path(out_path);  // (the other ranks' hosts may have no such folder)
+    if (!preview.empty()) check_writable_path(preview);
 
-  // ---- load ----------------------------------------------------------------
-  const auto t0 = std::chrono::steady_clock::now();
-  scene::LoadOptions lo;
-  lo.scene_index = scene_index;
-  if (!light_units.empty()) {
-    auto u = scene::parse_light_units(light_units);
-    if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};
-    lo.light_units = *u;
-  }
-  rs.default_light = !no_default_light;
-  if (!allow_dir.empty()) {
-    const std::string* v = &allow_dir;
-    size_t pos = 0;
-    while (pos <= v->size()) {
-      const size_t comma = v->find(',', pos);
-      lo.allowed_dirs.push_back(v->substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
+    // ---- load ----------------------------------------------------------------
+    const auto t0 = std::chrono::steady_clock::now();
+    scene::LoadOptions lo;
+    lo.scene_index = scene_index;
+    if (!light_units.empty()) {
+      auto u = scene::parse_light_units(light_units);
+      if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};
+      lo.light_units = *u;
     }
-  }
-  scene::Scene scene = scene::load_gltf(scene_path, lo);
-  if (!quiet)
-    for (const std::string& w : scene.warnings) std::fprintf(stderr, "odraz render: warning: %s\n", w.c_str());
-  if (same_file(out_path, scene_path)) throw InputError(out_path + ": the output would overwrite the scene file");
-  if (c.given(env_opt)) {
-    if (c.given(sky_opt)) throw UsageError{"give --env or --sky, not both"};
-    if (!std::filesystem::is_regular_file(env))
-      throw InputError(env + ": the environment map (--env) does not exist or is not a file");
-    if (same_file(out_path, env)) throw InputError(out_path + ": the output would overwrite the environment map");
-    scene.environment.type = scene::Environment::Type::Map;
-    scene.environment.map_path = env;
-  }
-  if (c.given(sky_opt)) {
-    scene.environment.type = scene::Environment::Type::Uniform;
-    scene.environment.radiance = parse_rgb("sky", sky);
-    if (!is_valid_radiance(scene.environment.radiance)) throw UsageError{"--sky must be finite and >= 0"};
-  }
-  if (c.given(env_scale_opt)) scene.environment.scale = float(env_scale);
-  if (c.given(env_rotate_opt)) scene.environment.rotation_deg = float(env_rotate);
-
-  // Camera by name or index, and the image size from its aspect ratio.
-  if (!camera.empty()) {
-    int found = -1;
-    for (size_t i = 0; i < scene.cameras.size(); ++i)
-      if (scene.cameras[i].name == camera) found = int(i);
-    if (found < 0) {
-      char* end = nullptr;
-      const long idx = std::strtol(camera.c_str(), &end, 10);
-      if (end != camera.c_str() && *end == '\0' && idx >= 0 && idx < long(scene.cameras.size())) found = int(idx);
+    rs.default_light = !no_default_light;
+    if (!allow_dir.empty()) {
+      const std::string* v = &allow_dir;
+      size_t pos = 0;
+      while (pos <= v->size()) {
+        const size_t comma = v->find(',', pos);
+        lo.allowed_dirs.push_back(v->substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
+        if (comma == std::string::npos) break;
+        pos = comma + 1;
+      }
     }
-    if (found < 0)
-      throw InputError(scene_path + ": no camera named or numbered '" + camera + "' (the file has " +
-                       std::to_string(scene.cameras.size()) + ")");
-    rs.camera = found;
-  }
-  float aspect = 1.0f;
-  if (!scene.cameras.empty()) {
-    const scene::Camera& cam = scene.cameras[size_t(rs.camera < 0 ? 0 : rs.camera)];
-    if (cam.type == scene::Camera::Type::Orthographic && cam.ymag > 0.0f) aspect = cam.xmag / cam.ymag;
-    else if (cam.aspect && *cam.aspect > 0.0f) aspect = *cam.aspect;
-  }
-  const bool has_w = c.given(w_opt), has_h = c.given(h_opt);
-  rs.width = width;
-  rs.height = has_h ? height : std::max(1, int(std::lround(rs.width / aspect)));
-  if (has_h && !has_w) rs.width = std::max(1, int(std::lround(rs.height * aspect)));
-  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  // ---- BVH -------------------------------------------------------------------
-  const geometry::Geometry geometry(scene);
-
-  // ---- checkpoint / resume -------------------------------------------------------
-  // The scene's fingerprint: hashes of the scene file's bytes, of what was
-  // loaded from it and the files it names (Scene::content_hash: geometry and
-  // textures, so an edited .bin or image changes it), of the environment
-  // map's and measured-BRDF files' bytes, and the options that change the
-  // scene after loading (docs/robustness.md).
-  // It is also the odraz:settingsKey attribute's (odraz merge compares it).
-  std::optional<render::Checkpoint> resumed;
-  std::string checkpoint_key, settings_key;
-  {
-    auto file_hash = [](const std::string& path) {
-      std::ifstream f(path, std::ios::binary);
-      const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-      return std::to_string(fnv1a(bytes.data(), bytes.size()));
-    };
-    std::string fp = file_hash(scene_path) + " scene " + std::to_string(lo.scene_index) + " units " +
-                     scene::to_string(lo.light_units) + " content " +
-                     std::to_string(scene.content_hash());
-    const scene::Environment& e = scene.environment;
-    fp += " env " + std::to_string(int(e.type)) + " " + e.map_path + " " + std::to_string(e.scale) + " " +
-          std::to_string(e.rotation_deg) + " " + std::to_string(e.radiance.x) + "," + std::to_string(e.radiance.y) +
-          "," + std::to_string(e.radiance.z);
-    if (e.type == scene::Environment::Type::Map) fp += " map " + file_hash(e.map_path);
-    for (const scene::Material& m : scene.materials) {
-      const auto it = m.lobe_params.find("file");
-      if (m.lobe == "measured" && it != m.lobe_params.end()) fp += " measured " + file_hash(it->second.text);
-    }
-    checkpoint_key = render::checkpoint_key(rs, fp);
-    settings_key = render::settings_key(rs, fp);
-  }
-  if (resume) {
-    resumed = render::read_checkpoint(checkpoint_path, checkpoint_key);
-    if (resumed->samples > rs.spp)
-      throw InputError(checkpoint_path + ": cannot resume: it holds " + std::to_string(resumed->samples) +
-                       " samples per pixel, more than --spp " + std::to_string(rs.spp));
-    rs.resume_film = &resumed->film;
-    rs.resume_samples = resumed->samples;
+    scene::Scene scene = scene::load_gltf(scene_path, lo);
     if (!quiet)
-      std::fprintf(stderr, "odraz render: resuming from %s at %d/%d spp\n", checkpoint_path.c_str(),
-                   resumed->samples, rs.spp);
-  }
-  auto last_checkpoint = std::chrono::steady_clock::now();
-  if (checkpoint_every > 0.0) {
-    rs.on_pass = [&](const render::Film& film, int done) {
-      if (done >= rs.spp) return;  // complete: the EXR follows
-      const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
-      if (since < checkpoint_every && !StopSignals::flag()->load()) return;
-      render::write_checkpoint(checkpoint_path, checkpoint_key, film, done);
-      last_checkpoint = std::chrono::steady_clock::now();
-    };
-  }
-
-  // ---- render ------------------------------------------------------------------
-  const bool tty = ::isatty(STDERR_FILENO);
-  double last_line = 0.0;
-  auto progress = [&](const render::RenderProgress& p) {
-    if (quiet) return;
-    double frac = p.samples_total ? double(p.samples_done) / p.samples_total : 1.0;
-    // With budgets: progress towards the deadline or the error (error ~ 1/sqrt(t)).
-    if (rs.time_budget > 0.0) frac = std::min(1.0, p.seconds / rs.time_budget);
-    if (rs.target_error > 0.0 && p.relative_rmse > 0.0)
-      frac = std::max(rs.time_budget > 0.0 ? frac : 0.0, std::min(1.0, sqr(rs.target_error / p.relative_rmse)));
-    const double eta = frac > 0 ? p.seconds * (1.0 - frac) / frac : 0.0;
-    const double sps = p.seconds > 0 ? double(p.samples_done) * rs.width * rs.height / p.seconds : 0.0;
-    // With a budget the spp bound is not the goal: show the samples and the estimate instead.
-    char spp_text[64];
-    if (budget && p.relative_rmse >= 0.0)
-      std::snprintf(spp_text, sizeof spp_text, "%d spp, rel. RMSE %.3g", p.samples_done, p.relative_rmse);
-    else
-      std::snprintf(spp_text, sizeof spp_text, "%d/%d spp", p.samples_done, p.samples_total);
-    if (tty) {
-      const int bar = 30, filled = int(frac * bar);
-      std::fprintf(stderr, "\r[%.*s%*s] %3d%%  %s  elapsed %s  eta %s  %.2f Msamples/s ", filled,
-                   "##############################", bar - filled, "", int(frac * 100), spp_text,
-                   format_duration(p.seconds).c_str(), format_duration(eta).c_str(), sps * 1e-6);
-      std::fflush(stderr);
-    } else if (p.seconds - last_line >= 5.0 || p.samples_done == p.samples_total) {
-      last_line = p.seconds;
-      std::fprintf(stderr, "odraz render: %s, elapsed %s, eta %s, %.2f Msamples/s\n", spp_text,
-                   format_duration(p.seconds).c_str(), format_duration(eta).c_str(), sps * 1e-6);
+      for (const std::string& w : scene.warnings) std::fprintf(stderr, "odraz render: warning: %s\n", w.c_str());
+    if (same_file(out_path, scene_path)) throw InputError(out_path + ": the output would overwrite the scene file");
+    if (c.given(env_opt)) {
+      if (c.given(sky_opt)) throw UsageError{"give --env or --sky, not both"};
+      if (!std::filesystem::is_regular_file(env))
+        throw InputError(env + ": the environment map (--env) does not exist or is not a file");
+      if (same_file(out_path, env)) throw InputError(out_path + ": the output would overwrite the environment map");
+      scene.environment.type = scene::Environment::Type::Map;
+      scene.environment.map_path = env;
     }
-  };
-  // SIGINT (Ctrl-C), SIGTERM (kill, a batch system's stop) and SIGHUP (the
-  // terminal closed) all stop the render at the end of the pass. The
-  // handlers stay until the files are written: a signal during the write
-  // then only sets the flag instead of killing the process mid-rename.
-  std::optional<StopSignals> stop_signals;
-  stop_signals.emplace();
-  render::RenderResult result = render::render(scene, geometry, rs, progress, StopSignals::flag());
-  if (tty && !quiet) std::fputc('\n', stderr);
+    if (c.given(sky_opt)) {
+      scene.environment.type = scene::Environment::Type::Uniform;
+      scene.environment.radiance = parse_rgb("sky", sky);
+      if (!is_valid_radiance(scene.environment.radiance)) throw UsageError{"--sky must be finite and >= 0"};
+    }
+    if (c.given(env_scale_opt)) scene.environment.scale = float(env_scale);
+    if (c.given(env_rotate_opt)) scene.environment.rotation_deg = float(env_rotate);
 
-  // ---- write -----------------------------------------------------------------------
-  const image::Attributes attrs = render::exr_attributes(scene_path, rs, result, settings_key);
-  image::write_exr(out_path, result.image, attrs, half ? image::PixelType::Half : image::PixelType::Float);
-  if (!preview.empty()) image::write_png_preview(preview, result.image, float(exposure));
-  // A complete render needs its checkpoint no more; a partial one keeps it.
-  if (!result.partial && (resume || checkpoint_every > 0.0)) {
-    std::error_code ec;
-    std::filesystem::remove(checkpoint_path, ec);
-  }
-  stop_signals.reset();
+    // Camera by name or index, and the image size from its aspect ratio.
+    if (!camera.empty()) {
+      int found = -1;
+      for (size_t i = 0; i < scene.cameras.size(); ++i)
+        if (scene.cameras[i].name == camera) found = int(i);
+      if (found < 0) {
+        char* end = nullptr;
+        const long idx = std::strtol(camera.c_str(), &end, 10);
+        if (end != camera.c_str() && *end == '\0' && idx >= 0 && idx < long(scene.cameras.size())) found = int(idx);
+      }
+      if (found < 0)
+        throw InputError(scene_path + ": no camera named or numbered '" + camera + "' (the file has " +
+                         std::to_string(scene.cameras.size()) + ")");
+      rs.camera = found;
+    }
+    float aspect = 1.0f;
+    if (!scene.cameras.empty()) {
+      const scene::Camera& cam = scene.cameras[size_t(rs.camera < 0 ? 0 : rs.camera)];
+      if (cam.type == scene::Camera::Type::Orthographic && cam.ymag > 0.0f) aspect = cam.xmag / cam.ymag;
+      else if (cam.aspect && *cam.aspect > 0.0f) aspect = *cam.aspect;
+    }
+    const bool has_w = c.given(w_opt), has_h = c.given(h_opt);
+    rs.width = width;
+    rs.height = has_h ? height : std::max(1, int(std::lround(rs.width / aspect)));
+    if (has_h && !has_w) rs.width = std::max(1, int(std::lround(rs.height * aspect)));
+    const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  if (!quiet) {
-    const double rays_per_s = result.render_seconds > 0 ? double(result.rays) / result.render_seconds : 0.0;
-    std::fprintf(stderr,
-                 "odraz render: wrote %s%s%s%s: %dx%d, %d spp%s; load %.2fs, BVH %.2fs, setup %.2fs, render %.2fs; "
-                 "%.2f Mrays/s; estimated relative RMSE %.3g (upper bound %.3g)%s\n",
-                 out_path.c_str(), preview.empty() ? "" : " and ", preview.c_str(),
-                 result.partial ? " (partial: interrupted)" : "", rs.width, rs.height, result.samples,
-                 result.partial ? (" of " + std::to_string(rs.spp)).c_str() : "", load_s,
-                 geometry.build_seconds(), result.setup_seconds, result.render_seconds, rays_per_s * 1e-6,
-                 result.relative_rmse, result.upper_relative_rmse,
-                 result.stopped == render::StopReason::Time          ? "; stopped by --time"
-                 : result.stopped == render::StopReason::TargetError ? "; stopped by --target-error"
-                                                                     : "");
-    if (result.default_light_used)
+    // ---- BVH -------------------------------------------------------------------
+    const geometry::Geometry geometry(scene);
+
+    // ---- checkpoint / resume -------------------------------------------------------
+    // The scene's fingerprint: hashes of the scene file's bytes, of what was
+    // loaded from it and the files it names (Scene::content_hash: geometry and
+    // textures, so an edited .bin or image changes it), of the environment
+    // map's and measured-BRDF files' bytes, and the options that change the
+    // scene after loading (docs/robustness.md).
+    // It is also the odraz:settingsKey attribute's (odraz merge compares it).
+    std::optional<render::Checkpoint> resumed;
+    std::string checkpoint_key, settings_key;
+    {
+      auto file_hash = [](const std::string& path) {
+        std::ifstream f(path, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        return std::to_string(fnv1a(bytes.data(), bytes.size()));
+      };
+      std::string fp = file_hash(scene_path) + " scene " + std::to_string(lo.scene_index) + " units " +
+                       scene::to_string(lo.light_units) + " content " +
+                       std::to_string(scene.content_hash());
+      const scene::Environment& e = scene.environment;
+      fp += " env " + std::to_string(int(e.type)) + " " + e.map_path + " " + std::to_string(e.scale) + " " +
+            std::to_string(e.rotation_deg) + " " + std::to_string(e.radiance.x) + "," + std::to_string(e.radiance.y) +
+            "," + std::to_string(e.radiance.z);
+      if (e.type == scene::Environment::Type::Map) fp += " map " + file_hash(e.map_path);
+      for (const scene::Material& m : scene.materials) {
+        const auto it = m.lobe_params.find("file");
+        if (m.lobe == "measured" && it != m.lobe_params.end()) fp += " measured " + file_hash(it->second.text);
+      }
+      checkpoint_key = render::checkpoint_key(rs, fp);
+      settings_key = render::settings_key(rs, fp);
+    }
+    if (resume && root) {  // rank 0 holds the sums (render/exchange.h)
+      resumed = render::read_checkpoint(checkpoint_path, checkpoint_key);
+      if (resumed->samples > rs.spp)
+        throw InputError(checkpoint_path + ": cannot resume: it holds " + std::to_string(resumed->samples) +
+                         " samples per pixel, more than --spp " + std::to_string(rs.spp));
+      rs.resume_film = &resumed->film;
+      rs.resume_samples = resumed->samples;
+      if (!quiet)
+        std::fprintf(stderr, "odraz render: resuming from %s at %d/%d spp\n", checkpoint_path.c_str(),
+                     resumed->samples, rs.spp);
+    }
+    auto last_checkpoint = std::chrono::steady_clock::now();
+    if (checkpoint_every > 0.0) {
+      rs.on_pass = [&](const render::Film& film, int done) {
+        if (done >= rs.spp) return;  // complete: the EXR follows
+        const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
+        if (since < checkpoint_every && !StopSignals::flag()->load()) return;
+        render::write_checkpoint(checkpoint_path, checkpoint_key, film, done);
+        last_checkpoint = std::chrono::steady_clock::now();
+      };
+    }
+
+    // ---- render ------------------------------------------------------------------
+    const bool tty = ::isatty(STDERR_FILENO);
+    double last_line = 0.0;
+    auto progress = [&](const render::RenderProgress& p) {
+      if (quiet) return;
+      double frac = p.samples_total ? double(p.samples_done) / p.samples_total : 1.0;
+      // With budgets: progress towards the deadline or the error (error ~ 1/sqrt(t)).
+      if (rs.time_budget > 0.0) frac = std::min(1.0, p.seconds / rs.time_budget);
+      if (rs.target_error > 0.0 && p.relative_rmse > 0.0)
+        frac = std::max(rs.time_budget > 0.0 ? frac : 0.0, std::min(1.0, sqr(rs.target_error / p.relative_rmse)));
+      const double eta = frac > 0 ? p.seconds * (1.0 - frac) / frac : 0.0;
+      const double sps = p.seconds > 0 ? double(p.samples_done) * rs.width * rs.height / p.seconds : 0.0;
+      // With a budget the spp bound is not the goal: show the samples and the estimate instead.
+      char spp_text[64];
+      if (budget && p.relative_rmse >= 0.0)
+        std::snprintf(spp_text, sizeof spp_text, "%d spp, rel. RMSE %.3g", p.samples_done, p.relative_rmse);
+      else
+        std::snprintf(spp_text, sizeof spp_text, "%d/%d spp", p.samples_done, p.samples_total);
+      if (tty) {
+        const int bar = 30, filled = int(frac * bar);
+        std::fprintf(stderr, "\r[%.*s%*s] %3d%%  %s  elapsed %s  eta %s  %.2f Msamples/s ", filled,
+                     "##############################", bar - filled, "", int(frac * 100), spp_text,
+                     format_duration(p.seconds).c_str(), format_duration(eta).c_str(), sps * 1e-6);
+        std::fflush(stderr);
+      } else if (p.seconds - last_line >= 5.0 || p.samples_done == p.samples_total) {
+        last_line = p.seconds;
+        std::fprintf(stderr, "odraz render: %s, elapsed %s, eta %s, %.2f Msamples/s\n", spp_text,
+                     format_duration(p.seconds).c_str(), format_duration(eta).c_str(), sps * 1e-6);
+      }
+    };
+    // SIGINT (Ctrl-C), SIGTERM (kill, a batch system's stop) and SIGHUP (the
+    // terminal closed) all stop the render at the end of the pass. The
+    // handlers stay until the files are written: a signal during the write
+    // then only sets the flag instead of killing the process mid-rename.
+    std::optional<StopSignals> stop_signals;
+    stop_signals.emplace();
+    render::RenderResult result = render::render(scene, geometry, rs, progress, StopSignals::flag());
+    if (tty && !quiet) std::fputc('\n', stderr);
+    if (!root) return 0;  // rank 0 writes
+
+    // ---- write -----------------------------------------------------------------------
+    const image::Attributes attrs = render::exr_attributes(scene_path, rs, result, settings_key);
+    image::write_exr(out_path, result.image, attrs, half ? image::PixelType::Half : image::PixelType::Float);
+    if (!preview.empty()) image::write_png_preview(preview, result.image, float(exposure));
+    // A complete render needs its checkpoint no more; a partial one keeps it.
+    if (!result.partial && (resume || checkpoint_every > 0.0)) {
+      std::error_code ec;
+      std::filesystem::remove(checkpoint_path, ec);
+    }
+    stop_signals.reset();
+
+    if (!quiet) {
+      const double rays_per_s = result.render_seconds > 0 ? double(result.rays) / result.render_seconds : 0.0;
       std::fprintf(stderr,
-                   "odraz render: the scene has no light of any kind: lit by the default uniform white sky "
-                   "(--no-default-light keeps it dark)\n");
-    if (verbose)
-      std::fprintf(stderr, "odraz render: kernel %s (--kernel %s), max depth %d%s; effects:\n%s",
-                 render::to_string(result.kernel), render::to_string(rs.kernel), result.max_depth,
-                 result.max_depth < rs.max_depth ? " (bounded by the scene analysis)" : "",
-                 render::format_effects(result.features).c_str());
+                   "odraz render: wrote %s%s%s%s: %dx%d, %d spp%s; load %.2fs, BVH %.2fs, setup %.2fs, render %.2fs; "
+                   "%.2f Mrays/s; estimated relative RMSE %.3g (upper bound %.3g)%s\n",
+                   out_path.c_str(), preview.empty() ? "" : " and ", preview.c_str(),
+                   result.partial ? " (partial: interrupted)" : "", rs.width, rs.height, result.samples,
+                   result.partial ? (" of " + std::to_string(rs.spp)).c_str() : "", load_s,
+                   geometry.build_seconds(), result.setup_seconds, result.render_seconds, rays_per_s * 1e-6,
+                   result.relative_rmse, result.upper_relative_rmse,
+                   result.stopped == render::StopReason::Time          ? "; stopped by --time"
+                   : result.stopped == render::StopReason::TargetError ? "; stopped by --target-error"
+                                                                       : "");
+      if (result.default_light_used)
+        std::fprintf(stderr,
+                     "odraz render: the scene has no light of any kind: lit by the default uniform white sky "
+                     "(--no-default-light keeps it dark)\n");
+      if (verbose)
+        std::fprintf(stderr, "odraz render: kernel %s (--kernel %s), max depth %d%s; effects:\n%s",
+                   render::to_string(result.kernel), render::to_string(rs.kernel), result.max_depth,
+                   result.max_depth < rs.max_depth ? " (bounded by the scene analysis)" : "",
+                   render::format_effects(result.features).c_str());
+    }
+    return 0;
+  } catch (const UsageError& e) {
+    if (!exchange) throw;
+    abort_distributed(*exchange, kExitInput, e.message);
+  } catch (const InputError& e) {
+    if (!exchange) throw;
+    abort_distributed(*exchange, kExitInput, e.what());
+  } catch (const std::exception& e) {
+    if (!exchange) throw;
+    abort_distributed(*exchange, kExitRuntime, e.what());
   }
-  return 0;
 }
 
 }  // namespace odraz::cli

@@ -9,8 +9,7 @@ namespace odraz::render {
 
 // Share of rank r: [b_r, b_(r+1)) with b_r = s0 + 2 round((s1 - s0) c_r / 2),
 // c_r the cumulative rate fraction of the ranks before r, so the boundaries
-// are even offsets from s0 (s0 itself is even: sample offsets are, and every
-// pass but the last has an even size) and the last is s1.
+// are even offsets from s0 and the last is s1.
 std::vector<uint32_t> split_samples(uint32_t s0, uint32_t s1, const std::vector<double>& rates) {
   const size_t n = rates.size() ? rates.size() : 1;
   double known = 0.0;

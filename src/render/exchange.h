@@ -61,8 +61,9 @@ class PassExchange {
 // The shares of [s0, s1) for ranks of the given rates (samples per second;
 // a rate <= 0 or non-finite counts as the mean of the others, 1 when none
 // is known): contiguous, in rank order, proportional to the rates, each
-// starting at an even index (batch pairs, film.h) so every share but the
-// last has an even length. Returns ranks + 1 boundaries, first s0, last s1.
+// starting at an even offset from s0 (whole batch pairs, film.h; a share
+// starting at an odd index swaps its batch sums, Film::began_at_odd_index).
+// Returns ranks + 1 boundaries, first s0, last s1.
 std::vector<uint32_t> split_samples(uint32_t s0, uint32_t s1, const std::vector<double>& rates);
 
 // The number of processes an MPI launcher started, as far as its

@@ -230,6 +230,13 @@ class Film {
         add_sums(x, y, p);
       }
   }
+  // For a film whose samples began at an odd sample index (a share of a
+  // distributed pass, render/exchange.h): its first sample, counted as batch
+  // 0, was of batch 1, so the batch sums trade places (sum_odd becomes the
+  // sum of the odd indices again).
+  void began_at_odd_index() {
+    for (size_t i = 0; i < sum_.size(); ++i) sum_odd_[i] = sum_[i] - sum_odd_[i];
+  }
   // Back to no samples (the film of the next pass).
   void clear() { *this = Film(width_, height_, has_aovs()); }
 

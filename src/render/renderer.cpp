@@ -340,6 +340,7 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
       pass_film.clear();
       const uint64_t rays_before = rays.load();
       run_pass(pass_film, share0, share1, nullptr);
+      if (share0 % 2 != 0) pass_film.began_at_odd_index();  // batch = index parity (film.h)
       const PassReport report{seconds_since(t_pass), double(share1 - share0), double(rays.load() - rays_before)};
       other_rays += exchange->reduce(pass_film, report, &film) - report.rays;
       const int n = int(order.s1 - order.s0);

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -35,6 +36,11 @@ struct RunOptions {
   double sigint_after_s = -1.0;
   int signal = SIGINT;
   std::string signal_after_stdout;
+  // Another program than odraz (e.g. mpirun), and a call on every poll of
+  // the running child (pid, seconds since the fork), e.g. to signal one of
+  // its own children.
+  std::string program;
+  std::function<void(pid_t, double)> on_poll;
 };
 
 struct RunResult {
@@ -66,7 +72,7 @@ inline bool catches_signal(pid_t pid, int sig) {
   return false;
 }
 
-// Runs `odraz args...`.
+// Runs `odraz args...` (or `program args...`).
 inline RunResult run_odraz(const std::vector<std::string>& args, const RunOptions& opt = {}) {
   using Clock = std::chrono::steady_clock;
   RunResult r;
@@ -75,7 +81,7 @@ inline RunResult run_odraz(const std::vector<std::string>& args, const RunOption
     r.err = "pipe2 failed";
     return r;
   }
-  const std::string bin = odraz_binary();
+  const std::string bin = opt.program.empty() ? odraz_binary() : opt.program;
   std::vector<std::string> argv_s{bin};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -124,6 +130,7 @@ inline RunResult run_odraz(const std::vector<std::string>& args, const RunOption
         r.sigint_sent = true;
       }
     }
+    if (!reaped && opt.on_poll) opt.on_poll(pid, elapsed());
     if (!reaped && !r.timed_out && elapsed() > opt.timeout_s) {
       ::kill(pid, SIGKILL);
       r.timed_out = true;

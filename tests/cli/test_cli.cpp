@@ -27,6 +27,7 @@
 #include "image/image_io.h"
 #include "odraz/io/merl.h"
 #include "render/gltf_test_util.h"
+#include "render/merge.h"
 #include "render/procedural.h"
 #include "render/renderer.h"
 
@@ -158,9 +159,10 @@ TEST_F(Cli, RenderWritesExrWithAovsAttributesPreviewAndSummary) {
   const odraz::image::FloatImage img = odraz::image::read_image(out, &a);
   EXPECT_EQ(img.width, 32);
   EXPECT_EQ(img.height, 24);
-  const std::vector<std::string> want = {"R",        "G",        "B",        "albedo.R",   "albedo.G",
-                                         "albedo.B", "normal.X", "normal.Y", "normal.Z",   "depth.Z",
-                                         "variance.R", "variance.G", "variance.B"};
+  std::vector<std::string> want = {"R",        "G",        "B",        "albedo.R",   "albedo.G",
+                                   "albedo.B", "normal.X", "normal.Y", "normal.Z",   "depth.Z",
+                                   "variance.R", "variance.G", "variance.B"};
+  want.insert(want.end(), odraz::render::kMergeChannels.begin(), odraz::render::kMergeChannels.end());
   ASSERT_EQ(img.channels(), int(want.size()));
   std::vector<int> idx;
   for (const auto& name : want) {
@@ -249,12 +251,15 @@ TEST_F(Cli, RenderWritesExrWithAovsAttributesPreviewAndSummary) {
   EXPECT_LT(rmse4 / rmse16, 2.8f) << rmse4 << " vs " << rmse16;
 }
 
-TEST_F(Cli, RenderWithoutAovsHasOnlyRgb) {
+// R, G, B and the merge channels (render/merge.h), nothing else.
+TEST_F(Cli, RenderWithoutAovsHasOnlyRgbAndTheMergeChannels) {
   const std::string out = dir.file("plain.exr");
   const RunResult r = run(small({"render", scene, "-o", out, "--quiet"}));
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   const odraz::image::FloatImage img = odraz::image::read_image(out);
-  EXPECT_EQ(img.channel_names, (std::vector<std::string>{"R", "G", "B"}));
+  std::set<std::string> want = {"R", "G", "B"};
+  want.insert(odraz::render::kMergeChannels.begin(), odraz::render::kMergeChannels.end());
+  EXPECT_EQ(std::set<std::string>(img.channel_names.begin(), img.channel_names.end()), want);
 }
 
 // --spectral forces spectral transport (odraz:transport says which ran); the
@@ -480,7 +485,12 @@ TEST_F(Cli, StopSignalsWriteAPartialExr) {
     EXPECT_LT(*attr<int>(a, "odraz:spp"), 16000000);
     EXPECT_EQ(*attr<int>(a, "odraz:sppRequested"), 16000000);
     EXPECT_NE(r.err.find("partial"), std::string::npos) << r.describe();
-    for (float v : img.pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+    // Finite; >= 0 but in the merge channels (differences: render/merge.h).
+    for (size_t i = 0; i < img.pixels.size(); ++i) {
+      const float v = img.pixels[i];
+      const bool signed_channel = img.channel_names[i % size_t(img.channels())].rfind("odraz.", 0) == 0;
+      ASSERT_TRUE(std::isfinite(v) && (signed_channel || v >= 0.0f)) << img.channel_names[i % size_t(img.channels())];
+    }
   }
 }
 

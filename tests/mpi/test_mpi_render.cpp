@@ -1,0 +1,240 @@
+// tests/mpi/test_mpi_render.cpp: `mpirun -n 2 odraz render` end to end
+// (mpirun as a child process, cli_runner.h), on a tiny scene (a floor, a
+// sphere, a point light; 24 x 16 pixels). Skipped, saying so, when odraz was
+// built without MPI (-DODRAZ_WITH_MPI=OFF).
+//
+// The ranks run with --oversubscribe (more ranks than the cores mpirun
+// counts), --bind-to none (the ranks share the machine's cores like the
+// other tests) and the shared-memory transport only (btl self,vader). The
+// environment (tests/CMakeLists.txt) allows mpirun as root (CI) and turns
+// LeakSanitizer off for the ranks: Open MPI's own allocations outlive
+// MPI_Finalize and would fail every sanitized rank at exit.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "cli/cli_runner.h"
+#include "image/image_io.h"
+#include "render/gltf_test_util.h"
+#include "render/procedural.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using cli_test::RunOptions;
+using cli_test::RunResult;
+using gltf_test::Doc;
+using gltf_test::TempDir;
+namespace img = odraz::image;
+
+std::string scene_json() {
+  Doc d;
+  d.add(d.materials, R"({"name":"floor","pbrMetallicRoughness":{"baseColorFactor":[0.6,0.6,0.6,1],)"
+                     R"("metallicFactor":0,"roughnessFactor":1}})");
+  d.add(d.materials, R"({"name":"ball","pbrMetallicRoughness":{"baseColorFactor":[0.7,0.3,0.2,1],)"
+                     R"("metallicFactor":0,"roughnessFactor":0.4}})");
+  d.triangle_mesh({-3, 0, 3, 3, 0, 3, 3, 0, -3, -3, 0, -3}, {0, 1, 2, 0, 2, 3}, 0, "floor");
+  const odraz::scene::Primitive ball = odraz::render::procedural::sphere({0.0f, 1.0f, 0.0f}, 1.0f, 1, 12, 6);
+  std::vector<float> pos;
+  for (const auto& p : ball.positions) pos.insert(pos.end(), {p.x, p.y, p.z});
+  d.triangle_mesh(pos, ball.indices, 1, "ball");
+  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,0.9,0.8],"intensity":40980})");
+  d.add(d.cameras, R"({"name":"main","type":"perspective","perspective":{"yfov":0.7,"aspectRatio":1.5,"znear":0.01}})");
+  d.add(d.nodes, R"({"name":"floor","mesh":0})");
+  d.add(d.nodes, R"({"name":"ball","mesh":1})");
+  d.add(d.nodes, R"({"name":"bulb","translation":[1.5,4,3],"extensions":{"KHR_lights_punctual":{"light":0}}})");
+  d.add(d.nodes, R"({"name":"eye","translation":[0,1.2,5.5],"camera":0})");
+  d.scenes = {R"({"nodes":[0,1,2,3]})"};
+  d.extensions_used = {"KHR_lights_punctual"};
+  return d.json();
+}
+
+#ifdef ODRAZ_MPIEXEC
+constexpr bool kWithMpi = true;
+const char* const kMpiexec = ODRAZ_MPIEXEC;
+#else
+constexpr bool kWithMpi = false;
+const char* const kMpiexec = "";
+#endif
+
+// The pid of the child of `parent` that is MPI rank `rank` (its environment
+// says OMPI_COMM_WORLD_RANK), or -1.
+pid_t rank_pid(pid_t parent, int rank) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+    std::ifstream st(e.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(st)), std::istreambuf_iterator<char>());
+    const size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    int ppid = 0;
+    rest >> state >> ppid;
+    if (ppid != parent) continue;
+    std::ifstream env(e.path() / "environ", std::ios::binary);
+    const std::string vars((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
+    if (vars.find(std::string("OMPI_COMM_WORLD_RANK=") + std::to_string(rank) + '\0') != std::string::npos)
+      return pid_t(std::stoi(name));
+  }
+  return -1;
+}
+
+class Mpi : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::string scene;
+  void SetUp() override {
+    if (!kWithMpi) GTEST_SKIP() << "odraz was built without MPI (ODRAZ_WITH_MPI=OFF): nothing to test";
+    ASSERT_TRUE(fs::exists(cli_test::odraz_binary())) << cli_test::odraz_binary() << " has not been built";
+    scene = dir.file("scene.gltf");
+    gltf_test::write_file(scene, scene_json());
+  }
+  // `mpirun -n ranks odraz args...`
+  RunResult mpirun(int ranks, const std::vector<std::string>& args, RunOptions opt = {}) {
+    std::vector<std::string> a = {"--oversubscribe", "--bind-to", "none", "--mca", "btl", "self,vader",
+                                  "--mca", "btl_vader_single_copy_mechanism", "none", "-n", std::to_string(ranks),
+                                  cli_test::odraz_binary()};
+    a.insert(a.end(), args.begin(), args.end());
+    opt.program = kMpiexec;
+    opt.cwd = dir.path.string();
+    return cli_test::run_odraz(a, opt);
+  }
+  std::vector<std::string> small(const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> a = {"render", scene, "-o", out, "--width", "24", "--height", "16", "--seed", "3",
+                                  "--threads", "1", "--aov", "albedo,depth,variance"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+  // No output and no temporary file of it in the folder.
+  void expect_no_output(const std::string& out) {
+    EXPECT_FALSE(fs::exists(out));
+    for (const auto& e : fs::directory_iterator(dir.path))
+      EXPECT_EQ(e.path().filename().string().find(fs::path(out).filename().string()), std::string::npos)
+          << e.path();
+  }
+};
+
+template <class T>
+T attr(const img::Attributes& a, const std::string& k) {
+  const auto it = a.find(k);
+  if (it == a.end() || !std::get_if<T>(&it->second)) {
+    ADD_FAILURE() << "no attribute " << k;
+    return T{};
+  }
+  return std::get<T>(it->second);
+}
+
+// Two ranks render the image of one process of the same spp and seed: the
+// same samples, summed in another order (the reduction tree), so every
+// channel agrees to float rounding (relative 1e-6; the spread-derived
+// variance and merge channels to 1e-5, as in test_merge_cli). 12 spp over
+// passes 1, 1, 2, 4, 4 split between the ranks.
+TEST_F(Mpi, TwoRanksEqualOneProcess) {
+  const std::string one = dir.file("one.exr"), two = dir.file("two.exr");
+  const RunResult r1 = cli_test::run_odraz(small(one, {"--spp", "12", "-q"}));
+  ASSERT_EQ(r1.exit_code, 0) << r1.describe();
+  const RunResult r2 = mpirun(2, small(two, {"--spp", "12"}));
+  ASSERT_EQ(r2.exit_code, 0) << r2.describe();
+  // Rank 0 alone prints: one summary line.
+  size_t summaries = 0;
+  for (size_t at = r2.err.find("odraz render: wrote"); at != std::string::npos; at = r2.err.find("odraz render: wrote", at + 1))
+    ++summaries;
+  EXPECT_EQ(summaries, 1u) << r2.describe();
+  img::Attributes a1, a2;
+  const img::FloatImage i1 = img::read_image(one, &a1), i2 = img::read_image(two, &a2);
+  ASSERT_EQ(i1.channel_names, i2.channel_names);
+  ASSERT_EQ(i1.pixels.size(), i2.pixels.size());
+  const size_t nc = size_t(i1.channels());
+  for (size_t c = 0; c < nc; ++c) {
+    const std::string& name = i1.channel_names[c];
+    if (name.rfind("odraz.meanLo", 0) == 0) continue;  // the part below float resolution: summation order shows
+    const double rel = name.rfind("variance", 0) == 0 || name.rfind("odraz.", 0) == 0 ? 1e-5 : 1e-6;
+    double top = 0.0;
+    for (size_t i = c; i < i1.pixels.size(); i += nc) top = std::max(top, std::fabs(double(i1.pixels[i])));
+    int bad = 0;
+    for (size_t i = c; i < i1.pixels.size(); i += nc) {
+      const double a = i1.pixels[i], b = i2.pixels[i];
+      if (std::fabs(a - b) > rel * std::max(std::fabs(a), 1e-6 * top) && bad++ < 3)
+        ADD_FAILURE() << name << " value " << i / nc << ": one process " << a << ", two ranks " << b;
+    }
+  }
+  EXPECT_EQ(attr<int>(a2, "odraz:spp"), 12);
+  EXPECT_EQ(attr<std::string>(a2, "odraz:sampleRanges"), "3:0-11");
+  EXPECT_NEAR(attr<float>(a2, "odraz:relativeRmseEstimate"), attr<float>(a1, "odraz:relativeRmseEstimate"),
+              1e-5 * attr<float>(a1, "odraz:relativeRmseEstimate"));
+}
+
+// --time across ranks: rank 0 plans every pass to end by the deadline from
+// the measured rate of the whole pass (both ranks and the reduction), so the
+// passes end by it; the margin is one short pass (passes of a tiny image
+// take milliseconds; 0.3 s covers a loaded machine's scheduling).
+TEST_F(Mpi, TimeBudgetHoldsAcrossRanks) {
+  const std::string out = dir.file("timed.exr");
+  const RunResult r = mpirun(2, small(out, {"--time", "1.5", "-q"}));
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  img::Attributes a;
+  img::read_image(out, &a);
+  EXPECT_EQ(attr<std::string>(a, "odraz:stoppedBy"), "time");
+  EXPECT_LE(attr<float>(a, "odraz:renderTimeSeconds"), 1.5f + 0.3f);
+  EXPECT_GE(attr<float>(a, "odraz:renderTimeSeconds"), 1.0f);  // it used the time
+  EXPECT_GT(attr<int>(a, "odraz:spp"), 8);
+}
+
+// A rank killed mid-render ends the job without output: mpirun sees rank 1
+// die and ends the job with its status (128 + SIGKILL), before rank 0 could
+// write anything.
+TEST_F(Mpi, KilledRankEndsTheJobWithoutOutput) {
+  const std::string out = dir.file("killed.exr");
+  RunOptions opt;
+  opt.timeout_s = 60.0;
+  bool killed = false;
+  opt.on_poll = [&](pid_t mpirun_pid, double t) {
+    if (killed || t < 1.5) return;
+    const pid_t victim = rank_pid(mpirun_pid, 1);
+    if (victim > 0 && cli_test::catches_signal(victim, SIGTERM)) {  // rendering: its handlers are in place
+      ::kill(victim, SIGKILL);
+      killed = true;
+    }
+  };
+  const RunResult r = mpirun(2, small(out, {"--spp", "16000000", "-q"}), opt);
+  ASSERT_TRUE(killed) << r.describe();
+  EXPECT_FALSE(r.timed_out) << r.describe();
+  EXPECT_NE(r.exit_code, 0) << r.describe();
+  EXPECT_NE(r.err.find("rank 1"), std::string::npos) << r.describe();
+  expect_no_output(out);
+}
+
+// A rank that hangs (stopped): rank 0 waits --rank-timeout seconds beyond
+// its own share, then ends the job with exit 1 and one message; no output.
+TEST_F(Mpi, HungRankEndsTheJobWithExit1AndNoOutput) {
+  const std::string out = dir.file("hung.exr");
+  RunOptions opt;
+  opt.timeout_s = 60.0;
+  pid_t stopped = -1;
+  opt.on_poll = [&](pid_t mpirun_pid, double t) {
+    if (stopped > 0 || t < 1.5) return;
+    const pid_t victim = rank_pid(mpirun_pid, 1);
+    if (victim > 0 && cli_test::catches_signal(victim, SIGTERM)) {
+      ::kill(victim, SIGSTOP);
+      stopped = victim;
+    }
+  };
+  const RunResult r = mpirun(2, small(out, {"--spp", "16000000", "-q", "--rank-timeout", "2"}), opt);
+  if (stopped > 0) ::kill(stopped, SIGKILL);  // Guard: never leave it stopped
+  ASSERT_GT(stopped, 0) << r.describe();
+  EXPECT_FALSE(r.timed_out) << r.describe();
+  EXPECT_EQ(r.exit_code, 1) << r.describe();
+  EXPECT_NE(r.err.find("rank 0 of 2"), std::string::npos) << r.describe();
+  EXPECT_NE(r.err.find("did not answer within"), std::string::npos) << r.describe();
+  expect_no_output(out);
+}
+
+}  // namespace
