@@ -128,9 +128,13 @@ void expect_same_image(const img::FloatImage& want, const img::FloatImage& got) 
   }
 }
 
-TEST_F(Merge, TwoHalvesEqualTheWholeRender) {
-  const std::string whole = render("whole.exr", 8, 0);
-  const std::string a = render("a.exr", 4, 0), b = render("b.exr", 4, 4);
+// The whole render of 7 spp against: its two halves (samples 0-3 and 4-6,
+// the odd tail last) merged; the first half made of two quarters merged
+// first (a merge of a merge); and, as a check of seeds, the first half
+// merged with the same samples of another seed.
+TEST_F(Merge, HalvesMergedEqualTheWholeRender) {
+  const std::string whole = render("whole.exr", 7, 0);
+  const std::string a = render("a.exr", 4, 0), b = render("b.exr", 3, 4);
   const std::string out = dir.file("merged.exr");
   const RunResult r = run({"merge", out, b, a});  // any order
   ASSERT_EQ(r.exit_code, 0) << r.describe();
@@ -138,10 +142,11 @@ TEST_F(Merge, TwoHalvesEqualTheWholeRender) {
   const img::FloatImage w = img::read_image(whole, &wa), m = img::read_image(out, &ma);
   img::read_image(b, &ba);
   expect_same_image(w, m);
-  EXPECT_EQ(attr<int>(ma, "odraz:spp"), 8);
-  EXPECT_EQ(attr<std::string>(ma, "odraz:sampleRanges"), "7:0-7");
-  EXPECT_EQ(attr<std::string>(wa, "odraz:sampleRanges"), "7:0-7");
-  EXPECT_EQ(attr<std::string>(ba, "odraz:sampleRanges"), "7:4-7");
+  EXPECT_EQ(attr<int>(ma, "odraz:spp"), 7);
+  EXPECT_EQ(attr<std::string>(ma, "odraz:sampleRanges"), "7:0-6");
+  EXPECT_EQ(attr<std::string>(wa, "odraz:sampleRanges"), "7:0-6");
+  EXPECT_EQ(attr<std::string>(ba, "odraz:sampleRanges"), "7:4-6");
+  EXPECT_EQ(attr<int>(ba, "odraz:sampleOffset"), 4);
   EXPECT_EQ(attr<int>(ma, "odraz:sampleOffset"), 0);
   EXPECT_EQ(attr<int>(ma, "odraz:seed"), 7);
   for (const char* k : {"odraz:relativeRmseEstimate", "odraz:relativeRmseUpper"})
@@ -153,36 +158,28 @@ TEST_F(Merge, TwoHalvesEqualTheWholeRender) {
     ASSERT_NE(it, ma.end()) << k;
     EXPECT_TRUE(it->second == v) << k;
   }
-}
 
-// Three jobs, the last of an odd count, merged in two steps (a merge of merges).
-TEST_F(Merge, OddTailAndMergeOfAMerge) {
-  const std::string whole = render("whole.exr", 7, 0);
-  const std::string a = render("a.exr", 2, 0), b = render("b.exr", 2, 2), c = render("c.exr", 3, 4);
-  const std::string ab = dir.file("ab.exr"), abc = dir.file("abc.exr");
-  ASSERT_EQ(run({"merge", ab, a, b}).exit_code, 0);
-  const RunResult r = run({"merge", abc, c, ab});
-  ASSERT_EQ(r.exit_code, 0) << r.describe();
-  img::Attributes wa, ma;
-  expect_same_image(img::read_image(whole, &wa), img::read_image(abc, &ma));
-  EXPECT_EQ(attr<std::string>(ma, "odraz:sampleRanges"), "7:0-6");
-  EXPECT_NEAR(attr<float>(ma, "odraz:relativeRmseEstimate"), attr<float>(wa, "odraz:relativeRmseEstimate"),
-              1e-5 * attr<float>(wa, "odraz:relativeRmseEstimate"));
-}
+  // Quarters, merged, then merged with the second half.
+  const std::string q1 = render("q1.exr", 2, 0), q2 = render("q2.exr", 2, 2);
+  const std::string q = dir.file("q.exr"), qb = dir.file("qb.exr");
+  ASSERT_EQ(run({"merge", q, q1, q2}).exit_code, 0);
+  ASSERT_EQ(run({"merge", qb, q, b}).exit_code, 0);
+  img::Attributes qa;
+  expect_same_image(w, img::read_image(qb, &qa));
+  EXPECT_EQ(attr<std::string>(qa, "odraz:sampleRanges"), "7:0-6");
 
-TEST_F(Merge, OtherSeedsMergeWithTheirRanges) {
-  const std::string a = render("a.exr", 4, 0, {"--seed", "1"}), b = render("b.exr", 4, 0, {"--seed", "2"});
-  const std::string out = dir.file("m.exr");
-  ASSERT_EQ(run({"merge", out, a, b}).exit_code, 0);
-  img::Attributes ma, aa;
-  const img::FloatImage m = img::read_image(out, &ma), ia = img::read_image(a, &aa);
-  EXPECT_EQ(attr<int>(ma, "odraz:seed"), -1);
-  EXPECT_EQ(attr<std::string>(ma, "odraz:sampleRanges"), "1:0-3,2:0-3");
-  EXPECT_EQ(attr<int>(ma, "odraz:spp"), 8);
-  // Twice the samples: about half the variance of the mean (two batches of
-  // independent seeds; the estimate's own spread over 384 pixels is ~10 %).
-  const float ra = attr<float>(aa, "odraz:relativeRmseEstimate"), rm = attr<float>(ma, "odraz:relativeRmseEstimate");
-  EXPECT_LT(rm, ra);
+  // Another seed: its samples are others, so they merge with the same indices.
+  const std::string c = render("c.exr", 4, 0, {"--seed", "8"}), ac = dir.file("ac.exr");
+  ASSERT_EQ(run({"merge", ac, a, c}).exit_code, 0);
+  img::Attributes sa, aa;
+  img::read_image(ac, &sa);
+  img::read_image(a, &aa);
+  EXPECT_EQ(attr<int>(sa, "odraz:seed"), -1);
+  EXPECT_EQ(attr<std::string>(sa, "odraz:sampleRanges"), "7:0-3,8:0-3");
+  EXPECT_EQ(attr<int>(sa, "odraz:spp"), 8);
+  // Twice the samples: a smaller estimated error (about 1/sqrt(2); the
+  // estimate's own spread over 384 pixels is ~10 %, far below the 30 % gap).
+  EXPECT_LT(attr<float>(sa, "odraz:relativeRmseEstimate"), attr<float>(aa, "odraz:relativeRmseEstimate"));
 }
 
 // Refusals through the command: exit 2, one message naming the file and the

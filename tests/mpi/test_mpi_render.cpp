@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -107,8 +108,9 @@ class Mpi : public ::testing::Test {
     opt.cwd = dir.path.string();
     return cli_test::run_odraz(a, opt);
   }
-  std::vector<std::string> small(const std::string& out, std::vector<std::string> extra) {
-    std::vector<std::string> a = {"render", scene, "-o", out, "--width", "24", "--height", "16", "--seed", "3",
+  std::vector<std::string> small(const std::string& out, std::vector<std::string> extra, const char* w = "24",
+                                 const char* h = "16") {
+    std::vector<std::string> a = {"render", scene, "-o", out, "--width", w, "--height", h, "--seed", "3",
                                   "--threads", "1", "--aov", "albedo,depth,variance"};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
@@ -178,14 +180,63 @@ TEST_F(Mpi, TwoRanksEqualOneProcess) {
 // take milliseconds; 0.3 s covers a loaded machine's scheduling).
 TEST_F(Mpi, TimeBudgetHoldsAcrossRanks) {
   const std::string out = dir.file("timed.exr");
-  const RunResult r = mpirun(2, small(out, {"--time", "1.5", "-q"}));
+  const RunResult r = mpirun(2, small(out, {"--time", "1", "-q"}));
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   img::Attributes a;
   img::read_image(out, &a);
   EXPECT_EQ(attr<std::string>(a, "odraz:stoppedBy"), "time");
-  EXPECT_LE(attr<float>(a, "odraz:renderTimeSeconds"), 1.5f + 0.3f);
-  EXPECT_GE(attr<float>(a, "odraz:renderTimeSeconds"), 1.0f);  // it used the time
+  EXPECT_LE(attr<float>(a, "odraz:renderTimeSeconds"), 1.0f + 0.3f);
+  EXPECT_GE(attr<float>(a, "odraz:renderTimeSeconds"), 0.7f);  // it used the time
   EXPECT_GT(attr<int>(a, "odraz:spp"), 8);
+}
+
+// --checkpoint and --resume under MPI: rank 0 holds the sums and writes the
+// checkpoint. A stop signal to rank 0 alone (the others ignore theirs: rank
+// 0 decides) ends the job at a pass with a partial EXR and the checkpoint;
+// resumed by two ranks to S + 8 spp it is the one-process render of S + 8
+// spp (tolerances as above).
+TEST_F(Mpi, CheckpointOfRankZeroResumes) {
+  const std::string out = dir.file("ck.exr");
+  RunOptions opt;
+  opt.timeout_s = 60.0;
+  bool sent = false;
+  opt.on_poll = [&](pid_t mpirun_pid, double t) {
+    if (sent || t < 0.5) return;
+    const pid_t root = rank_pid(mpirun_pid, 0);
+    if (root > 0 && cli_test::catches_signal(root, SIGTERM)) {
+      ::usleep(200000);
+      ::kill(root, SIGTERM);
+      sent = true;
+    }
+  };
+  const RunResult r = mpirun(2, small(out, {"--spp", "16000000", "-q", "--checkpoint", "100"}, "8", "6"), opt);
+  ASSERT_TRUE(sent) << r.describe();
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  img::Attributes pa;
+  img::read_image(out, &pa);
+  EXPECT_EQ(attr<int>(pa, "odraz:partial"), 1);
+  const int s = attr<int>(pa, "odraz:spp");
+  ASSERT_TRUE(fs::exists(out + ".checkpoint"));
+  const std::string n = std::to_string(s + 8);
+  const RunResult resumed = mpirun(2, small(out, {"--spp", n, "-q", "--resume"}, "8", "6"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.describe();
+  EXPECT_FALSE(fs::exists(out + ".checkpoint"));  // complete: removed
+  const std::string one = dir.file("one.exr");
+  ASSERT_EQ(cli_test::run_odraz(small(one, {"--spp", n, "-q"}, "8", "6")).exit_code, 0);
+  img::Attributes a1, a2;
+  const img::FloatImage i1 = img::read_image(one, &a1), i2 = img::read_image(out, &a2);
+  EXPECT_EQ(attr<int>(a2, "odraz:spp"), s + 8);
+  EXPECT_EQ(attr<int>(a2, "odraz:partial"), 0);
+  const size_t nc = size_t(i1.channels());
+  ASSERT_EQ(i1.channel_names, i2.channel_names);
+  for (size_t c = 0; c < nc; ++c) {
+    const std::string& name = i1.channel_names[c];
+    if (name.rfind("odraz.", 0) == 0 || name.rfind("variance", 0) == 0) continue;
+    for (size_t i = c; i < i1.pixels.size(); i += nc)
+      ASSERT_NEAR(i2.pixels[i], i1.pixels[i], 1e-6 * std::max(std::fabs(i1.pixels[i]), 1e-3f)) << name;
+  }
+  EXPECT_NEAR(attr<float>(a2, "odraz:relativeRmseEstimate"), attr<float>(a1, "odraz:relativeRmseEstimate"),
+              1e-5 * attr<float>(a1, "odraz:relativeRmseEstimate"));
 }
 
 // A rank killed mid-render ends the job without output: mpirun sees rank 1
@@ -197,7 +248,7 @@ TEST_F(Mpi, KilledRankEndsTheJobWithoutOutput) {
   opt.timeout_s = 60.0;
   bool killed = false;
   opt.on_poll = [&](pid_t mpirun_pid, double t) {
-    if (killed || t < 1.5) return;
+    if (killed || t < 0.5) return;
     const pid_t victim = rank_pid(mpirun_pid, 1);
     if (victim > 0 && cli_test::catches_signal(victim, SIGTERM)) {  // rendering: its handlers are in place
       ::kill(victim, SIGKILL);
@@ -220,7 +271,7 @@ TEST_F(Mpi, HungRankEndsTheJobWithExit1AndNoOutput) {
   opt.timeout_s = 60.0;
   pid_t stopped = -1;
   opt.on_poll = [&](pid_t mpirun_pid, double t) {
-    if (stopped > 0 || t < 1.5) return;
+    if (stopped > 0 || t < 0.5) return;
     const pid_t victim = rank_pid(mpirun_pid, 1);
     if (victim > 0 && cli_test::catches_signal(victim, SIGTERM)) {
       ::kill(victim, SIGSTOP);
