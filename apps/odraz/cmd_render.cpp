@@ -455,6 +455,16 @@ int cmd_render(int argc, char** argv) {
         std::fprintf(stderr,
                      "odraz render: the scene has no light of any kind: lit by the default uniform white sky "
                      "(--no-default-light keeps it dark)\n");
+      if (verbose && exchange)
+        std::fprintf(stderr,
+                     "odraz render: %d ranks, %d passes, %.1f MB reduced per pass, exchange %.3fs of %.2fs "
+                     "(rank 0)\n",
+                     exchange->ranks(), result.passes,
+                     double(rs.width) * rs.height *
+                         (std::any_of(rs.aovs.begin(), rs.aovs.end(), [](render::Aov a) { return a != render::Aov::Variance; })
+                              ? render::Film::kStateDoublesAov
+                              : render::Film::kStateDoubles) * 8.0 * 1e-6,
+                     result.exchange_seconds, result.render_seconds);
       if (verbose)
         std::fprintf(stderr, "odraz render: kernel %s (--kernel %s), max depth %d%s; effects:\n%s",
                    render::to_string(result.kernel), render::to_string(rs.kernel), result.max_depth,

@@ -4,6 +4,7 @@
 #include <mpi.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -104,17 +105,25 @@ double Session::reduce(const render::Film& pass, const render::PassReport& repor
   if (rank_ == 0) recv_.resize(send_.size());
   // The pass films, summed onto rank 0 (MPI_SUM of doubles: the reduction
   // tree's order, not a fixed one; the sums agree to ~1e-16 relative).
-  MPI_Request reqs[2];
-  check(MPI_Ireduce(send_.data(), rank_ == 0 ? recv_.data() : nullptr, int(send_.size()), MPI_DOUBLE, MPI_SUM, 0,
-                    MPI_COMM_WORLD, &reqs[0]),
-        "summing the pass");
+  // Guard: MPI counts are ints; a film of more than 2^30 doubles (a 10k x 10k
+  // image) goes in several reductions.
+  constexpr size_t kChunk = size_t(1) << 30;
+  std::vector<MPI_Request> parts;
+  for (size_t at = 0; at < send_.size(); at += kChunk) {
+    const int n = int(std::min(kChunk, send_.size() - at));
+    parts.emplace_back();
+    check(MPI_Ireduce(send_.data() + at, rank_ == 0 ? recv_.data() + at : nullptr, n, MPI_DOUBLE, MPI_SUM, 0,
+                      MPI_COMM_WORLD, &parts.back()),
+          "summing the pass");
+  }
+  MPI_Request reqs[1];
   // Each rank's measurement, for the rates of the next split and the rays.
   const double mine[3] = {report.seconds, report.samples, report.rays};
   std::vector<double> all(rank_ == 0 ? 3 * size_t(size_) : 0);
-  check(MPI_Igather(mine, 3, MPI_DOUBLE, rank_ == 0 ? all.data() : nullptr, 3, MPI_DOUBLE, 0, MPI_COMM_WORLD, &reqs[1]),
+  check(MPI_Igather(mine, 3, MPI_DOUBLE, rank_ == 0 ? all.data() : nullptr, 3, MPI_DOUBLE, 0, MPI_COMM_WORLD, &reqs[0]),
         "gathering the rates");
-  wait(&reqs[0], "summing the pass");
-  wait(&reqs[1], "gathering the rates");
+  for (MPI_Request& r : parts) wait(&r, "summing the pass");
+  wait(&reqs[0], "gathering the rates");
   if (rank_ != 0) return 0.0;
   sum->add_state(recv_.data());
   double rays = 0.0;

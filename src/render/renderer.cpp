@@ -274,6 +274,7 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   int target_cap = 1 << 30;         // --target-error: samples per pixel still needed
   double seconds_per_spp = 0.0;     // measured on the last pass
   double other_rays = 0.0;          // distributed: the other ranks' rays
+  double last_exchange = 0.0;       // distributed: seconds in reduce() on the last pass
   // A stop decided after a pass (target error reached, deadline passed),
   // served at the start of the next one.
   std::optional<StopReason> pending;
@@ -328,7 +329,11 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
       }
     }
     uint32_t share0 = order.s0, share1 = order.s1;
-    if (exchange) order = exchange->agree(order, &share0, &share1);
+    if (exchange) {
+      const auto t_agree = Clock::now();
+      order = exchange->agree(order, &share0, &share1);
+      result.exchange_seconds += seconds_since(t_agree);
+    }
     if (order.stop) {
       result.stopped = StopReason(order.reason);
       break;
@@ -342,7 +347,10 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
       run_pass(pass_film, share0, share1, nullptr);
       if (share0 % 2 != 0) pass_film.began_at_odd_index();  // batch = index parity (film.h)
       const PassReport report{seconds_since(t_pass), double(share1 - share0), double(rays.load() - rays_before)};
+      const auto t_exchange = Clock::now();
       other_rays += exchange->reduce(pass_film, report, &film) - report.rays;
+      last_exchange = seconds_since(t_exchange);
+      result.exchange_seconds += last_exchange;
       const int n = int(order.s1 - order.s0);
       done += n;
       added = uint64_t(n) * P;
@@ -372,8 +380,14 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
     if (!root) continue;  // rank 0 alone measures, reports and decides
     const double dt = seconds_since(t_pass);
     seconds_per_spp = dt / (double(added) / double(P));
-    if (pass > 1 && dt < 0.25) pass_spp = std::min(pass_spp * 2, 256);
-    else if (dt > 1.0) pass_spp = std::max(pass_spp / 2, 1);
+    // Distributed: passes also long enough that the exchange (the
+    // reduction of the pass films and the wait for the slowest rank) costs
+    // at most 5 % of a pass (docs/distributed.md).
+    // Alone, at most 256 spp a pass (a stop is served within a second);
+    // distributed, as many as that 5 % takes.
+    const double lo = std::max(0.25, 20.0 * last_exchange), hi = std::max(1.0, 40.0 * last_exchange);
+    if (pass > 1 && dt < lo) pass_spp = std::min(pass_spp * 2, exchange ? 1 << 20 : 256);
+    else if (dt > hi) pass_spp = std::max(pass_spp / 2, 1);
     double estimate = -1.0, upper = -1.0;
     if (timed || targeted) {
       const ErrorEstimate e = film.error_estimate(settings.sampler == SamplerKind::Sobol);
@@ -399,6 +413,7 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   }
   // Every rank is still there before rank 0 writes anything.
   if (exchange) exchange->finish();
+  result.passes = pass;
   result.total_samples = total;
   result.render_seconds = seconds_since(t_render);
   result.samples = done;

@@ -204,6 +204,10 @@ struct RenderResult {
   int max_depth = 0;                    // the depth bound used (settings, or the analysis' when lower)
   // The scene had no light and was lit by the default sky (RenderSettings::default_light).
   bool default_light_used = false;
+  int passes = 0;
+  // Distributed (RenderSettings::exchange): seconds this rank spent in the
+  // exchange (agreeing on passes, the reduction, waiting for slower ranks).
+  double exchange_seconds = 0.0;
 };
 
 // Throws odraz::InputError for bad settings (sizes, spp, depths, camera
