@@ -2,6 +2,7 @@
 #include "mpi/mpi_exchange.h"
 
 #include <mpi.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -56,7 +57,7 @@ void Session::wait(void* request, const char* what) {
   MPI_Request* req = static_cast<MPI_Request*>(request);
   const double limit = timeout_ + 2.0 * share_seconds_;
   const auto t0 = Clock::now();
-  for (int spins = 0;; ++spins) {
+  for (;;) {
     int done = 0;
     check(MPI_Test(req, &done, MPI_STATUS_IGNORE), what);
     if (done) return;
@@ -67,10 +68,12 @@ void Session::wait(void* request, const char* what) {
                    ": the other ranks did not answer within " + secs +
                    " s (--rank-timeout): a rank died or hangs; the job ends without output");
     }
-    // Spin briefly (a pass's exchange usually completes within microseconds
-    // to milliseconds), then sleep 1 ms per poll so a waiting rank leaves the
-    // CPU to the others.
-    if (spins > 1000) ::usleep(1000);
+    // A non-blocking collective progresses only inside MPI calls, one
+    // fragment of a large message at a time: poll without sleeping, as
+    // MPI's blocking calls do, yielding the core to a rank still rendering
+    // on an oversubscribed host. (Sleeping 0.1 to 1 ms between polls made
+    // the reduction of a 166 MB film take 30 s on one machine.)
+    ::sched_yield();
   }
 }
 
