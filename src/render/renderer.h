@@ -12,7 +12,11 @@
 // Determinism: sample s of pixel (x, y) uses the sampler numbers of
 // (seed, x, y, s) only, and a pixel's samples are summed in index order by
 // one task, so the image depends only on the seed and the number of samples:
-// not on threads, tile order or the pass schedule (bitwise).
+// not on threads, tile order or the pass schedule (bitwise). With
+// sample_offset = K the samples are K..K+spp-1 of that sequence (jobs merged
+// by render/merge.h), and with an exchange (render/exchange.h) each pass is
+// split between processes by disjoint index ranges: the same samples, summed
+// in another order (equal to ~1e-15 relative in the doubles).
 //
 // Output channels: R, G, B (the estimate), then for each requested AOV in
 // the order given: albedo.R/G/B (first-hit directional albedo), normal.X/Y/Z
