@@ -270,7 +270,9 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   int done = settings.resume_film ? settings.resume_samples : 0;
   uint64_t total = uint64_t(done) * P;  // samples taken, all pixels
   int pass = 0;
-  int pass_spp = 1;
+  // Distributed: from a sample pair per rank (shares are whole pairs, so a
+  // smaller pass would leave ranks idle while one renders it all).
+  int pass_spp = exchange ? 2 * exchange->ranks() : 1;
   int target_cap = 1 << 30;         // --target-error: samples per pixel still needed
   double seconds_per_spp = 0.0;     // measured on the last pass
   double other_rays = 0.0;          // distributed: the other ranks' rays

@@ -137,8 +137,8 @@ T attr(const img::Attributes& a, const std::string& k) {
 // Two ranks render the image of one process of the same spp and seed: the
 // same samples, summed in another order (the reduction tree), so every
 // channel agrees to float rounding (relative 1e-6; the spread-derived
-// variance and merge channels to 1e-5, as in test_merge_cli). 12 spp over
-// passes 1, 1, 2, 4, 4 split between the ranks.
+// variance and merge channels to 1e-5, as in test_merge_cli). 12 spp in
+// passes of 4 (a sample pair per rank to start), each split between the ranks.
 TEST_F(Mpi, TwoRanksEqualOneProcess) {
   const std::string one = dir.file("one.exr"), two = dir.file("two.exr");
   const RunResult r1 = cli_test::run_odraz(small(one, {"--spp", "12", "-q"}));
