@@ -17,7 +17,7 @@ function(odraz_add_test_dir dir label)
       ODRAZ_BINARY_DIR="${PROJECT_BINARY_DIR}")
     if(dir STREQUAL "mpi")
       gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60
-        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
+        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1\\;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1\\;ASAN_OPTIONS=detect_leaks=0")
     else()
       gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60)
     endif()

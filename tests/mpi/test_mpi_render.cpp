@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -97,6 +98,13 @@ class Mpi : public ::testing::Test {
     ASSERT_TRUE(fs::exists(cli_test::odraz_binary())) << cli_test::odraz_binary() << " has not been built";
     scene = dir.file("scene.gltf");
     gltf_test::write_file(scene, scene_json());
+    // As the CTest ENVIRONMENT does (tests/CMakeLists.txt), also when the
+    // binary runs on its own: mpirun as root (CI), no LeakSanitizer in the
+    // ranks (Open MPI's allocations outlive MPI_Finalize).
+    ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+    ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    ::setenv("ASAN_OPTIONS", (std::string(asan ? asan : "") + (asan && *asan ? ":" : "") + "detect_leaks=0").c_str(), 1);
   }
   // `mpirun -n ranks odraz args...`
   RunResult mpirun(int ranks, const std::vector<std::string>& args, RunOptions opt = {}) {
