@@ -26,6 +26,9 @@ function(odraz_add_test_dir dir label)
       # A heavy file is one CTest test (its sweeps run in one process).
       add_test(NAME ${dir}.${_name} COMMAND ${_target})
       set_tests_properties(${dir}.${_name} PROPERTIES LABELS "${label};heavy" TIMEOUT 3600)
+    elseif(dir STREQUAL "mpi")
+      gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60
+        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1\\;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1\\;ASAN_OPTIONS=detect_leaks=0")
     else()
       gtest_discover_tests(${_target} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60)
     endif()
@@ -40,11 +43,22 @@ if(ODRAZ_BUILD_RENDERER)
   # The shared library through its public header (odraz_image only to read
   # written EXRs back).
   odraz_add_test_dir(api api odraz::render odraz_image)
-  foreach(_cli_test cli_test_cli cli_test_study cli_test_kernel_cli cli_test_fit_cli cli_test_gltf_cli)
+  foreach(_cli_test cli_test_cli cli_test_study cli_test_kernel_cli cli_test_fit_cli cli_test_gltf_cli cli_test_merge_cli)
     if(TARGET ${_cli_test})
       add_dependencies(${_cli_test} odraz)
     endif()
   endforeach()
+  # mpirun -n 2 odraz render (tests/mpi): skipped, saying so, without MPI.
+  # mpirun refuses root (CI runs as root) unless allowed; LeakSanitizer is
+  # off for the ranks, whose Open MPI allocations outlive MPI_Finalize (the
+  # sanitize preset would fail every rank at exit otherwise).
+  odraz_add_test_dir(mpi mpi odraz_render)
+  if(TARGET mpi_test_mpi_render)
+    add_dependencies(mpi_test_mpi_render odraz)
+    if(ODRAZ_WITH_MPI)
+      target_compile_definitions(mpi_test_mpi_render PRIVATE ODRAZ_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    endif()
+  endif()
   if(TARGET cli_test_exrdiff)
     add_dependencies(cli_test_exrdiff exrdiff)
   endif()
