@@ -191,7 +191,7 @@ int cmd_bsdf(int argc, char** argv) {
   bool check = false;
   std::string plot;
   Command c("odraz bsdf LOBE [--PARAM VALUE ...] [--check] [--plot FILE.svg|FILE.png] [options]", kDescription,
-            "Lobes and their parameters (PARAM VALUE; defaults in brackets):\n" + lobe_help() +
+            "Lobes and their parameters (--PARAM VALUE): name, default, range or choices, meaning:\n" + lobe_help() +
                 "  measured          file (a MERL .binary, or an odraz .csv of theta_i,theta_o,delta_phi,r,g,b),\n"
                 "                    scale (r,g,b; 1): a measured table, trilinear, reciprocal by construction\n");
   c.flag("-c,--check", &check,

@@ -28,7 +28,7 @@ int cmd_info(int argc, char** argv) {
   c.integer("--scene", &opt.scene_index, -1, 1 << 20, "which glTF scene of the file (-1: its default scene)", "-1");
   std::string light_units;
   bool no_default_light = false;
-  c.text("--light-units", &light_units, "photometric|raw",
+  c.text("--light-units", &light_units, scene::kLightUnitNames.choices(),
          "KHR_lights_punctual intensities: photometric (candela,\nlux; 683 lm/W, as Blender reads them) or raw (W/sr, W/m^2)",
          "photometric");
   c.text("--variant", &opt.variant, "NAME", "describe the scene with this KHR_materials_variants variant", "none");
@@ -44,7 +44,7 @@ int cmd_info(int argc, char** argv) {
   }
   if (!light_units.empty()) {
     auto u = scene::parse_light_units(light_units);
-    if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};
+    if (!u) throw UsageError{"--light-units " + scene::kLightUnitNames.refusal(light_units)};
     opt.light_units = *u;
   }
   if (path.empty()) throw UsageError{"expects exactly one SCENE file"};

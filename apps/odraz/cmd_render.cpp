@@ -147,10 +147,10 @@ int cmd_render(int argc, char** argv) {
   c.text("-c,--camera", &camera, "NAME|INDEX",
          "camera by name or index (none in the file: one framing\nthe scene)", "the first");
   c.integer("--scene", &scene_index, -1, 1 << 20, "which glTF scene of the file (-1: its default scene)", "-1");
-  c.text("-i,--integrator", &integrator, "path|direct|albedo|normal|depth", "the estimator", "path");
-  c.text("--sampler", &sampler, "sobol|independent", "sample sequence (sobol: Owen-scrambled)", "sobol");
-  c.text("--filter", &filter, "box|gaussian", "pixel filter", "box");
-  c.text("--kernel", &kernel, "auto|general",
+  c.text("-i,--integrator", &integrator, r::kIntegratorNames.choices(), "the estimator", "path");
+  c.text("--sampler", &sampler, r::kSamplerNames.choices(), "sample sequence (sobol: Owen-scrambled)", "sobol");
+  c.text("--filter", &filter, r::kFilterNames.choices(), "pixel filter", "box");
+  c.text("--kernel", &kernel, r::kKernelModeNames.choices(),
          "auto: the kernel specialised to the effects the scene calls\nfor, with the analysis' depth bound; general: "
          "all effects",
          "auto");
@@ -162,7 +162,7 @@ int cmd_render(int argc, char** argv) {
       c.number("--env-rotate", &env_rotate, "DEG", "", [](double) { return true; },
                "rotates the environment about the up axis, degrees", "0");
   CLI::Option* sky_opt = c.text("--sky", &sky, "R,G,B", "a uniform sky of this radiance instead (finite, >= 0)", "none");
-  c.text("--light-units", &light_units, "photometric|raw",
+  c.text("--light-units", &light_units, scene::kLightUnitNames.choices(),
          "KHR_lights_punctual intensities: photometric (candela,\nlux; 683 lm/W, as Blender reads them) or raw (W/sr, W/m^2)",
          "photometric");
   c.text("--variant", &variant, "NAME",
@@ -171,7 +171,7 @@ int cmd_render(int argc, char** argv) {
          "a scene with no light of any kind stays dark (default: it is\nlit by a uniform white sky of radiance 1)");
   c.flag("--no-texture-filtering", &no_texture_filtering,
          "textures read at level 0 only (default: over each point's\npixel footprint on mip pyramids, as minFilter says)");
-  c.text("--aov", &aov, "LIST", "extra EXR channels, comma-separated: albedo,normal,depth,variance", "none");
+  c.text("--aov", &aov, "LIST", "extra EXR channels, comma-separated: " + r::kAovNames.choices(","), "none");
   c.flag("--half", &half, "write half-float pixels (default float)");
   c.flag("--spectral", &spectral,
          "spectral transport (hero wavelengths) even without a\ndispersive material (dispersive scenes always get it)");
@@ -213,22 +213,22 @@ int cmd_render(int argc, char** argv) {
   rs.merge_channels = !half;  // the merge channels are float (render/merge.h): none in a half file
   if (!integrator.empty()) {
     auto k = render::parse_integrator(integrator);
-    if (!k) throw UsageError{"--integrator must be path, direct, albedo, normal or depth, got '" + integrator + "'"};
+    if (!k) throw UsageError{"--integrator " + r::kIntegratorNames.refusal(integrator)};
     rs.integrator = *k;
   }
   if (!sampler.empty()) {
     auto k = render::parse_sampler(sampler);
-    if (!k) throw UsageError{"--sampler must be sobol or independent, got '" + sampler + "'"};
+    if (!k) throw UsageError{"--sampler " + r::kSamplerNames.refusal(sampler)};
     rs.sampler = *k;
   }
   if (!filter.empty()) {
     auto k = render::parse_filter(filter);
-    if (!k) throw UsageError{"--filter must be box or gaussian, got '" + filter + "'"};
+    if (!k) throw UsageError{"--filter " + r::kFilterNames.refusal(filter)};
     rs.filter = *k;
   }
   if (!kernel.empty()) {
     auto k = render::parse_kernel_mode(kernel);
-    if (!k) throw UsageError{"--kernel must be auto or general, got '" + kernel + "'"};
+    if (!k) throw UsageError{"--kernel " + r::kKernelModeNames.refusal(kernel)};
     rs.kernel = *k;
   }
   if (!aov.empty()) {
@@ -238,7 +238,7 @@ int cmd_render(int argc, char** argv) {
       const size_t comma = v->find(',', pos);
       const std::string name = v->substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
       auto a = render::parse_aov(name);
-      if (!a) throw UsageError{"--aov takes albedo, normal, depth, variance; got '" + name + "'"};
+      if (!a) throw UsageError{"--aov takes " + r::kAovNames.choices(", ") + "; got '" + name + "'"};
       // Guard: a repeated AOV would give duplicate EXR channel names, which
       // write_exr refuses only after the whole render.
       if (std::find(rs.aovs.begin(), rs.aovs.end(), *a) != rs.aovs.end())
@@ -277,7 +277,7 @@ int cmd_render(int argc, char** argv) {
     lo.variant = variant;
     if (!light_units.empty()) {
       auto u = scene::parse_light_units(light_units);
-      if (!u) throw UsageError{"--light-units must be photometric or raw, got '" + light_units + "'"};
+      if (!u) throw UsageError{"--light-units " + scene::kLightUnitNames.refusal(light_units)};
       lo.light_units = *u;
     }
     rs.default_light = !no_default_light;

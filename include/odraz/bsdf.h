@@ -22,6 +22,7 @@
 #include <cstdint>
 
 #include "odraz/math.h"
+#include "odraz/problem.h"
 #include "odraz/spectrum.h"
 
 namespace odraz {

@@ -13,6 +13,7 @@
 #include <complex>
 
 #include "odraz/math.h"
+#include "odraz/problem.h"
 #include "odraz/spectrum.h"
 
 namespace odraz {
@@ -134,6 +135,25 @@ struct Fresnel {
       case FresnelKind::Schlick: return fresnel_schlick(f0, cos_i);
     }
     return Spectrum(1.0f);
+  }
+
+  // Empty when the parameters are physical (eta > 0; n > 0, k >= 0; f0 in
+  // [0, 1]), else the problem in odraz/problem.h's wording.
+  std::string check(std::string_view lobe) const {
+    switch (kind) {
+      case FresnelKind::None: return {};
+      case FresnelKind::Dielectric: return check_positive(lobe, "fresnel eta", eta);
+      case FresnelKind::Conductor:
+        for (int c = 0; c < 3; ++c) {
+          if (!(n[c] > 0.0f) || !std::isfinite(n[c]))
+            return problem(lobe, "conductor n channel %d = %g must be finite and > 0", c, double(n[c]));
+          if (!(k[c] >= 0.0f) || !std::isfinite(k[c]))
+            return problem(lobe, "conductor k channel %d = %g must be finite and >= 0", c, double(k[c]));
+        }
+        return {};
+      case FresnelKind::Schlick: return check_unit(lobe, "schlick f0", f0);
+    }
+    return {};
   }
 };
 

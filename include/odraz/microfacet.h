@@ -33,6 +33,7 @@
 #include <string>
 
 #include "odraz/math.h"
+#include "odraz/problem.h"
 
 namespace odraz {
 
@@ -118,17 +119,11 @@ struct MicrofacetDistribution {
     return {t, roughness_to_alpha(rx), roughness_to_alpha(ry)};
   }
 
-  // Empty when valid, else a message naming the parameter ("alpha_x must
-  // be ..."); the lobes prefix it with their own name.
-  std::string check() const {
-    for (const auto& [name, a] : {std::pair<const char*, float>{"alpha_x", alpha_x}, {"alpha_y", alpha_y}}) {
-      if (!std::isfinite(a) || a < 0.0f)
-        return std::string(name) + " must be finite and >= 0, got " + std::to_string(a);
-      if (a > kMaxAlpha)
-        return std::string(name) + " must be <= " + std::to_string(kMaxAlpha) + ", got " +
-               std::to_string(a);
-    }
-    return {};
+  // Empty when valid (finite alphas in [0, kMaxAlpha]), else the problem in
+  // odraz/problem.h's wording, prefixed with the lobe's name.
+  std::string check(std::string_view lobe = "microfacet") const {
+    return first_problem(check_range(lobe, "alpha_x", alpha_x, 0.0f, kMaxAlpha),
+                         check_range(lobe, "alpha_y", alpha_y, 0.0f, kMaxAlpha));
   }
 
   // Guard: NaN alphas count as smooth; both alphas below kSmoothAlpha means

@@ -639,7 +639,7 @@ glm::dvec3 position_inside(const double b_in[3], const glm::dvec3& w0, const glm
 // point (sum of lo_i > 1/2: a sliver, or degenerate) keeps P as is, rather
 // than moving it far along the sliver. The shading attributes use the
 // unmodified barycentrics.
-SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangent) const {
+SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangent, bool uv_gradients) const {
   SurfacePoint sp;
   const Impl& im = *impl_;
   // Guard: a hit that does not come from this Geometry gives the default point.
@@ -789,6 +789,7 @@ SurfacePoint Geometry::surface_point(const Ray& ray, const Hit& hit, bool tangen
     if (tc.size() == nv) {
       const glm::dvec2 uv = b0 * glm::dvec2(tc[i0]) + b1 * glm::dvec2(tc[i1]) + b2 * glm::dvec2(tc[i2]);
       sp.uv[k] = Vec2(uv);
+      if (!uv_gradients) continue;
       if (!edges) {
         e1 = inst.linear * (p1 - p0);
         e2 = inst.linear * (p2 - p0);

@@ -94,7 +94,9 @@ class Geometry {
   bool occluded(const Ray& ray) const;
   // `tangent` false: the vertex tangents are not interpolated (tangent.w
   // stays 0), for scenes where no material reads the tangent frame.
-  SurfacePoint surface_point(const Ray& ray, const Hit& hit, bool tangent = true) const;
+  // `uv_gradients` false: grad_uv stays zero, for kernels that do no
+  // filtered texture lookup.
+  SurfacePoint surface_point(const Ray& ray, const Hit& hit, bool tangent = true, bool uv_gradients = true) const;
 
   // Origin for a ray leaving `p` in direction w: pushed off the surface along
   // the geometric normal (flipped to w's side) by an amount derived from the

@@ -18,6 +18,7 @@
 //             the inverse CDF of the truncated normal.
 #pragma once
 
+#include "odraz/enum_names.h"
 #include "geometry/geometry.h"
 #include "odraz/math.h"
 #include "scene/scene.h"
@@ -25,6 +26,10 @@
 namespace odraz::render {
 
 enum class PixelFilter { Box, Gaussian };
+inline constexpr EnumNames<PixelFilter, 2> kFilterNames{
+    {{{PixelFilter::Box, "box"}, {PixelFilter::Gaussian, "gaussian"}}}};
+inline const char* to_string(PixelFilter f) { return kFilterNames.name(f); }
+inline std::optional<PixelFilter> parse_filter(std::string_view name) { return kFilterNames.parse(name); }
 
 inline constexpr float kGaussianSigma = 0.5f;
 inline constexpr float kGaussianRadius = 1.5f;

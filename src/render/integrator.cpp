@@ -11,40 +11,6 @@
 
 namespace odraz::render {
 
-const char* to_string(IntegratorKind k) {
-  switch (k) {
-    case IntegratorKind::Path: return "path";
-    case IntegratorKind::Direct: return "direct";
-    case IntegratorKind::Albedo: return "albedo";
-    case IntegratorKind::Normal: return "normal";
-    case IntegratorKind::Depth: return "depth";
-  }
-  return "?";
-}
-
-std::optional<IntegratorKind> parse_integrator(std::string_view name) {
-  for (IntegratorKind k : {IntegratorKind::Path, IntegratorKind::Direct, IntegratorKind::Albedo,
-                           IntegratorKind::Normal, IntegratorKind::Depth})
-    if (name == to_string(k)) return k;
-  return std::nullopt;
-}
-
-const char* to_string(Strategy s) {
-  switch (s) {
-    case Strategy::Mis: return "mis";
-    case Strategy::Light: return "light";
-    case Strategy::Bsdf: return "bsdf";
-    case Strategy::Cosine: return "cosine";
-    case Strategy::Uniform: return "uniform";
-  }
-  return "?";
-}
-
-std::optional<Strategy> parse_strategy(std::string_view name) {
-  for (Strategy s : {Strategy::Mis, Strategy::Light, Strategy::Bsdf, Strategy::Cosine, Strategy::Uniform})
-    if (name == to_string(s)) return s;
-  return std::nullopt;
-}
 
 namespace {
 
@@ -289,28 +255,6 @@ std::string format_effects(const SceneFeatures& f, const std::string& indent) {
   return out;
 }
 
-const char* to_string(KernelId k) {
-  switch (k) {
-    case KernelId::General: return "general";
-    case KernelId::LambertSky: return "lambert-sky";
-    case KernelId::LambertLights: return "lambert-lights";
-    case KernelId::LambertEnv: return "lambert-env";
-    case KernelId::OpaqueEnv: return "opaque-env";
-    case KernelId::Opaque: return "opaque";
-    case KernelId::Transmission: return "transmission";
-    case KernelId::TransmissionVolume: return "transmission-volume";
-    case KernelId::Debug: return "debug";
-  }
-  return "?";
-}
-
-const char* to_string(KernelMode m) { return m == KernelMode::Auto ? "auto" : "general"; }
-
-std::optional<KernelMode> parse_kernel_mode(std::string_view name) {
-  if (name == "auto") return KernelMode::Auto;
-  if (name == "general") return KernelMode::General;
-  return std::nullopt;
-}
 
 KernelId choose_kernel(IntegratorKind kind, const SceneFeatures& features, KernelMode mode) {
   if (kind != IntegratorKind::Path && kind != IntegratorKind::Direct) return KernelId::Debug;

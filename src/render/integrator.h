@@ -74,6 +74,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "odraz/enum_names.h"
 #include "geometry/geometry.h"
 #include "odraz/sampling.h"
 #include "odraz/spectral.h"
@@ -86,8 +87,11 @@
 namespace odraz::render {
 
 enum class IntegratorKind { Path, Direct, Albedo, Normal, Depth };
-const char* to_string(IntegratorKind k);
-std::optional<IntegratorKind> parse_integrator(std::string_view name);
+inline constexpr EnumNames<IntegratorKind, 5> kIntegratorNames{
+    {{{IntegratorKind::Path, "path"}, {IntegratorKind::Direct, "direct"}, {IntegratorKind::Albedo, "albedo"},
+      {IntegratorKind::Normal, "normal"}, {IntegratorKind::Depth, "depth"}}}};
+inline const char* to_string(IntegratorKind k) { return kIntegratorNames.name(k); }
+inline std::optional<IntegratorKind> parse_integrator(std::string_view name) { return kIntegratorNames.parse(name); }
 
 // What a scene uses (scene analysis for kernel selection and the effects
 // report). The first nine flags are what kernels are specialised on; the
@@ -224,8 +228,13 @@ constexpr bool covers(const SceneFeatures& s) {
 // with probability 1/2 (pdf halved); a BSDF with delta components keeps its
 // own sampling. All five are unbiased (bsdf/cosine/uniform miss delta lights).
 enum class Strategy { Mis, Light, Bsdf, Cosine, Uniform };
-const char* to_string(Strategy s);
-std::optional<Strategy> parse_strategy(std::string_view name);
+inline constexpr EnumNames<Strategy, 5> kStrategyNames{{{{Strategy::Mis, "mis"},
+                                                         {Strategy::Light, "light"},
+                                                         {Strategy::Bsdf, "bsdf"},
+                                                         {Strategy::Cosine, "cosine"},
+                                                         {Strategy::Uniform, "uniform"}}}};
+inline const char* to_string(Strategy s) { return kStrategyNames.name(s); }
+inline std::optional<Strategy> parse_strategy(std::string_view name) { return kStrategyNames.parse(name); }
 
 // The non-delta direction by the cosine or uniform rule (see Strategy), as
 // a BsdfSample with a WORLD-space wi like Bsdf::sample.
@@ -366,7 +375,8 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
       }
       break;
     }
-    geometry::SurfacePoint sp = geo.surface_point(ray, hit, !F::lambert_only && ctx.tangents);
+    geometry::SurfacePoint sp = geo.surface_point(ray, hit, !F::lambert_only && ctx.tangents,
+                                                  F::has_textures && (ctx.cone_width0 > 0.0f || ctx.cone_spread > 0.0f));
     const Vec3 wo = -ray.direction;
     if constexpr (F::has_textures) {
       // Texture footprint: the pixel cone's width here (the camera's cone
@@ -624,12 +634,23 @@ enum class KernelId {
   TransmissionVolume,
   Debug
 };
-const char* to_string(KernelId k);
+inline constexpr EnumNames<KernelId, 9> kKernelNames{{{{KernelId::General, "general"},
+                                                       {KernelId::LambertSky, "lambert-sky"},
+                                                       {KernelId::LambertLights, "lambert-lights"},
+                                                       {KernelId::LambertEnv, "lambert-env"},
+                                                       {KernelId::OpaqueEnv, "opaque-env"},
+                                                       {KernelId::Opaque, "opaque"},
+                                                       {KernelId::Transmission, "transmission"},
+                                                       {KernelId::TransmissionVolume, "transmission-volume"},
+                                                       {KernelId::Debug, "debug"}}}};
+inline const char* to_string(KernelId k) { return kKernelNames.name(k); }
 // `auto` picks the most specialised kernel that covers the scene; `general`
 // forces the general one (comparison, debugging).
 enum class KernelMode { Auto, General };
-const char* to_string(KernelMode m);
-std::optional<KernelMode> parse_kernel_mode(std::string_view name);
+inline constexpr EnumNames<KernelMode, 2> kKernelModeNames{
+    {{{KernelMode::Auto, "auto"}, {KernelMode::General, "general"}}}};
+inline const char* to_string(KernelMode m) { return kKernelModeNames.name(m); }
+inline std::optional<KernelMode> parse_kernel_mode(std::string_view name) { return kKernelModeNames.parse(name); }
 // What select_kernel runs for these features (Debug for the debug views).
 KernelId choose_kernel(IntegratorKind kind, const SceneFeatures& features, KernelMode mode = KernelMode::Auto);
 TileKernel kernel_for(KernelId id, SamplerKind sampler, IntegratorKind kind);

@@ -15,11 +15,6 @@
 namespace odraz::render {
 namespace {
 
-template <class T, class V>
-struct is_alternative : std::false_type {};
-template <class T, class... Ts>
-struct is_alternative<T, std::variant<Ts...>> : std::bool_constant<(std::is_same_v<T, Ts> || ...)> {};
-
 Spectrum rgb(glm::vec4 v) { return {v.r, v.g, v.b}; }
 
 Spectrum clamp01(Spectrum s) {
@@ -319,22 +314,8 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
       } catch (const ParamError& err) {
         throw InputError(material_label(scene, index, m) + ": ODRAZ_materials_bsdf: " + err.what());
       }
-      std::visit(
-          [&](const auto& l) {
-            using L = std::decay_t<decltype(l)>;
-            if constexpr (is_alternative<L, Component>::value) {
-              if constexpr (requires { l.check(); }) {
-                const std::string msg = l.check();
-                if (!msg.empty())
-                  throw InputError(material_label(scene, index, m) + ": ODRAZ_materials_bsdf: " + msg);
-              }
-              e.custom_lobe = l;
-            } else {
-              throw InputError(material_label(scene, index, m) + ": ODRAZ_materials_bsdf: lobe '" + m.lobe +
-                               "' is not supported by the renderer");
-            }
-          },
-          lobe);
+      // Every registered lobe is a component (material.h); make_lobe ran its check().
+      e.custom_lobe = std::visit([](const auto& l) -> Component { return l; }, lobe);
       in.needs_tangent = in.needs_tangent || anisotropic(e.custom_lobe);
       const BsdfFlags f = std::visit([](const auto& l) { return l.flags(); }, e.custom_lobe);
       in.has_delta = is_delta(f);

@@ -189,11 +189,22 @@ struct CoatComponent {
 };
 static_assert(Lobe<CoatComponent>);
 
-// Every component a run-time BSDF can hold.
-using Component = std::variant<Lambert, TorranceSparrow, Mirror, Dielectric, Conductor, RoughDielectric,
-                               TintedRoughDielectric, Phong, ModifiedPhong, Ward, Lafortune, PassThrough,
-                               ThinRoughTransmission, Measured, CoatComponent, Sheen, DiffuseTransmission,
-                               ClearcoatOverLambert, SheenOverLambert>;
+// The lobes only the renderer builds (from glTF materials), beside the
+// library's registry (odraz/lobe_factory.h), which ODRAZ_materials_bsdf
+// materials name.
+using RenderOnlyLobes = LobeList<TintedRoughDielectric, PassThrough, ThinRoughTransmission, Measured, CoatComponent,
+                                 Sheen>;
+
+template <class A, class B>
+struct ConcatLobes;
+template <class... A, class... B>
+struct ConcatLobes<LobeList<A...>, LobeList<B...>> {
+  using type = LobeList<A..., B...>;
+};
+
+// Every component a run-time BSDF can hold: every registered lobe, so any
+// lobe a scene names renders, and the renderer's own.
+using Component = ConcatLobes<LibraryLobes, RenderOnlyLobes>::type::variant;
 
 // A BSDF in world space: up to kMaxLobes components with Spectrum weights,
 //   f(wo, wi) = sum_k w_k f_k(wo_local, wi_local),

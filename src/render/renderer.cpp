@@ -19,41 +19,6 @@
 
 namespace odraz::render {
 
-const char* to_string(Aov a) {
-  switch (a) {
-    case Aov::Albedo: return "albedo";
-    case Aov::Normal: return "normal";
-    case Aov::Depth: return "depth";
-    case Aov::Variance: return "variance";
-  }
-  return "?";
-}
-std::optional<Aov> parse_aov(std::string_view name) {
-  for (Aov a : {Aov::Albedo, Aov::Normal, Aov::Depth, Aov::Variance})
-    if (name == to_string(a)) return a;
-  return std::nullopt;
-}
-const char* to_string(StopReason r) {
-  switch (r) {
-    case StopReason::Samples: return "samples";
-    case StopReason::Time: return "time";
-    case StopReason::TargetError: return "target-error";
-    case StopReason::Interrupted: return "interrupted";
-  }
-  return "?";
-}
-const char* to_string(SamplerKind k) { return k == SamplerKind::Sobol ? "sobol" : "independent"; }
-std::optional<SamplerKind> parse_sampler(std::string_view name) {
-  if (name == "sobol") return SamplerKind::Sobol;
-  if (name == "independent") return SamplerKind::Independent;
-  return std::nullopt;
-}
-const char* to_string(PixelFilter f) { return f == PixelFilter::Box ? "box" : "gaussian"; }
-std::optional<PixelFilter> parse_filter(std::string_view name) {
-  if (name == "box") return PixelFilter::Box;
-  if (name == "gaussian") return PixelFilter::Gaussian;
-  return std::nullopt;
-}
 
 namespace {
 

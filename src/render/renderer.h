@@ -69,6 +69,7 @@
 #include <string_view>
 #include <vector>
 
+#include "odraz/enum_names.h"
 #include "geometry/geometry.h"
 #include "image/image_io.h"
 #include "render/camera.h"
@@ -81,12 +82,10 @@
 namespace odraz::render {
 
 enum class Aov { Albedo, Normal, Depth, Variance };
-const char* to_string(Aov a);
-std::optional<Aov> parse_aov(std::string_view name);
-const char* to_string(SamplerKind k);
-std::optional<SamplerKind> parse_sampler(std::string_view name);
-const char* to_string(PixelFilter f);
-std::optional<PixelFilter> parse_filter(std::string_view name);
+inline constexpr EnumNames<Aov, 4> kAovNames{
+    {{{Aov::Albedo, "albedo"}, {Aov::Normal, "normal"}, {Aov::Depth, "depth"}, {Aov::Variance, "variance"}}}};
+inline const char* to_string(Aov a) { return kAovNames.name(a); }
+inline std::optional<Aov> parse_aov(std::string_view name) { return kAovNames.parse(name); }
 
 // The ranges of the numeric settings, and their defaults: the one list that
 // render() checks (renderer.cpp validate) and that the command line checks
@@ -181,7 +180,11 @@ inline constexpr int kAdaptiveWarmup = 16;
 
 // Why a render stopped.
 enum class StopReason { Samples, Time, TargetError, Interrupted };
-const char* to_string(StopReason r);
+inline constexpr EnumNames<StopReason, 4> kStopReasonNames{{{{StopReason::Samples, "samples"},
+                                                             {StopReason::Time, "time"},
+                                                             {StopReason::TargetError, "target-error"},
+                                                             {StopReason::Interrupted, "interrupted"}}}};
+inline const char* to_string(StopReason r) { return kStopReasonNames.name(r); }
 
 struct RenderProgress {
   int samples_done = 0;   // per pixel, completed passes

@@ -22,12 +22,17 @@
 #include <array>
 #include <cstdint>
 
+#include "odraz/enum_names.h"
 #include "odraz/math.h"
 #include "odraz/rng.h"
 
 namespace odraz::render {
 
 enum class SamplerKind { Sobol, Independent };
+inline constexpr EnumNames<SamplerKind, 2> kSamplerNames{
+    {{{SamplerKind::Sobol, "sobol"}, {SamplerKind::Independent, "independent"}}}};
+inline const char* to_string(SamplerKind k) { return kSamplerNames.name(k); }
+inline std::optional<SamplerKind> parse_sampler(std::string_view name) { return kSamplerNames.parse(name); }
 
 namespace sobol {
 

@@ -1187,12 +1187,6 @@ Scene guarded(const std::string& path, F&& load) {
 
 }  // namespace
 
-const char* to_string(LightUnits u) { return u == LightUnits::Photometric ? "photometric" : "raw"; }
-std::optional<LightUnits> parse_light_units(std::string_view name) {
-  if (name == "photometric") return LightUnits::Photometric;
-  if (name == "raw") return LightUnits::Raw;
-  return std::nullopt;
-}
 
 Scene load_gltf(const std::string& path, const LoadOptions& opt) {
   return guarded(path, [&] {

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "odraz/enum_names.h"
 #include "common/error.h"
 #include "scene/scene.h"
 
@@ -38,8 +39,10 @@ enum class LightUnits {
 };
 inline constexpr double kWattsToLumens = 683.0;  // Blender's PBR_WATTS_TO_LUMENS
 // "photometric", "raw" (the names a command line uses).
-const char* to_string(LightUnits u);
-std::optional<LightUnits> parse_light_units(std::string_view name);
+inline constexpr EnumNames<LightUnits, 2> kLightUnitNames{
+    {{{LightUnits::Photometric, "photometric"}, {LightUnits::Raw, "raw"}}}};
+inline const char* to_string(LightUnits u) { return kLightUnitNames.name(u); }
+inline std::optional<LightUnits> parse_light_units(std::string_view name) { return kLightUnitNames.parse(name); }
 
 struct LoadOptions {
   // Which glTF scene to load (`--scene N`); -1: the file's default scene

@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "odraz/albedo.h"
+#include "odraz/lobe_factory.h"
 #include "odraz/rng.h"
 #include "render/material.h"
 #include "render/procedural.h"
@@ -462,6 +463,31 @@ TEST(Material, OdrazLobes) {
   expect_error(procedural::lobe_material("lambert", {{"rho", {std::nanf("")}}}), "rho");
   expect_error(procedural::lobe_material("modified-phong", {{"rho_d", {0.7f}}, {"rho_s", {0.5f}}}), "rho_d + rho_s");
   expect_error(procedural::lobe_material("lambert", {{"albedo", {0.5f}}}), "albedo");
+}
+
+// Every lobe of the registry (odraz/lobe_factory.h) renders when a scene
+// names it, with its defaults, and its BSDF is the library lobe's: f cos
+// agrees to float rounding (1e-5 relative) on a few direction pairs.
+TEST(Material, EveryRegisteredLobeRenders) {
+  scene::Scene s;
+  s.source_path = "scene.gltf";
+  for (const std::string& n : lobe_names()) s.materials.push_back(procedural::lobe_material(n, {}));
+  const Textures tex(s);
+  const Materials mats(s, tex);
+  for (size_t i = 0; i < s.materials.size(); ++i) {
+    SCOPED_TRACE(lobe_names()[i]);
+    const AnyLobe lobe = make_lobe(lobe_names()[i], {});
+    Bsdf b;
+    mats.bsdf(no_hit(), point(int(i)), Vec3(0, 0, 1), &b);
+    ASSERT_GE(b.count(), 1);
+    for (float to : {0.0f, 35.0f, 70.0f})
+      for (float ti : {10.0f, 50.0f}) {
+        const Vec3 wo = dir_theta(to), wi = dir_theta(ti, 2.0f);
+        const Spectrum want = std::visit([&](const auto& l) { return l.eval(wo, wi); }, lobe);
+        const Spectrum got = b.eval(wo, wi);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 1e-5f * std::max(1.0f, want[c])) << to << " " << ti;
+      }
+  }
 }
 
 // ---------------------------------------------------------------------------

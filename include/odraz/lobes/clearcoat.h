@@ -27,6 +27,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/lobes/torrance_sparrow.h"
 #include "odraz/microfacet_albedo.h"
 
@@ -91,14 +92,18 @@ struct Clearcoat {
   float roughness = 0.0f;  // clearcoatRoughness x texture G, in [0, 1]; alpha = roughness^2
   float eta = 1.5f;        // the coat's IOR over the outside (glTF: 1.5)
 
+  static constexpr std::string_view summary = "a GGX coat (KHR_materials_clearcoat) albedo-scaled over a base";
+  static Clearcoat from_params(ParamReader& p) {
+    Clearcoat c;
+    c.factor = p.get(param::Number{"factor", 1.0f, 0.0f, 1.0f, "the coat's weight c"});
+    c.roughness = p.get(param::Number{"roughness", 0.3f, 0.0f, 1.0f, "the coat's roughness, alpha = roughness^2"});
+    c.eta = p.get(param::Number{"eta", 1.5f, 1e-3f, 1e3f, "the coat's IOR"});
+    return c;
+  }
+
   std::string check() const {
-    if (!(factor >= 0.0f && factor <= 1.0f))
-      return std::string(name) + ": factor must be in [0, 1], got " + std::to_string(factor);
-    if (!(roughness >= 0.0f && roughness <= 1.0f))
-      return std::string(name) + ": roughness must be in [0, 1], got " + std::to_string(roughness);
-    if (!(eta > 0.0f) || !std::isfinite(eta))
-      return std::string(name) + ": eta must be finite and > 0, got " + std::to_string(eta);
-    return {};
+    return first_problem(check_range(name, "factor", factor, 0.0f, 1.0f),
+                         check_range(name, "roughness", roughness, 0.0f, 1.0f), check_positive(name, "eta", eta));
   }
 
   // The interface as a TorranceSparrow lobe (tint 1; the weight c is applied

@@ -34,6 +34,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/fresnel.h"
 #include "odraz/lobes/dielectric.h"
@@ -94,6 +95,15 @@ inline const char* to_string(CoatModel m) {
 class CoatedDiffuse {
  public:
   static constexpr std::string_view name = "coated-diffuse";
+  static constexpr std::string_view summary =
+      "a Lambert base under a smooth dielectric coat (Kelemen 2001, or with base-coat inter-reflection)";
+  static CoatedDiffuse from_params(ParamReader& p) {
+    const Spectrum rho = lobe_params::albedo(p, {"rho", 0.5f, 0.0f, 1.0f, "the base's albedo"});
+    const float eta = p.get(param::Number{"eta", 1.5f, 1e-3f, 1e3f, "the coat's IOR"});
+    const int model = p.get(param::Choice{"model", "kelemen", "kelemen|interreflection",
+                                          "kelemen, or interreflection (between base and coat)"});
+    return CoatedDiffuse(rho, eta, model == 0 ? CoatModel::Kelemen2001 : CoatModel::InterReflection);
+  }
 
   CoatedDiffuse() : CoatedDiffuse(Spectrum(0.5f)) {}
 
@@ -132,14 +142,7 @@ class CoatedDiffuse {
 
   // Empty when valid, else a message naming the bad parameter.
   std::string check() const {
-    std::string e = detail::check_unit_spectrum("coated-diffuse", "rho", rho_);
-    if (!e.empty()) return e;
-    if (!(eta_ > 0.0f) || !std::isfinite(eta_)) {
-      std::ostringstream os;
-      os << "coated-diffuse: eta = " << eta_ << " must be finite and > 0";
-      return os.str();
-    }
-    return {};
+    return first_problem(check_unit(name, "rho", rho_), check_positive(name, "eta", eta_));
   }
 
   BsdfFlags flags() const {

@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/fresnel.h"
 #include "odraz/lobes/mirror.h"
@@ -26,6 +27,15 @@ struct Conductor {
   // FresnelKind::Conductor (exact, uses n and k) or FresnelKind::Schlick
   // (uses f0). Default: copper, exact.
   Fresnel fresnel = Fresnel::conductor(kMetalPresets[2].ior().n, kMetalPresets[2].ior().k);
+
+  static constexpr std::string_view summary = "a smooth metal: a mirror weighted by the conductor Fresnel term";
+  static Conductor from_params(ParamReader& p) {
+    Conductor c;
+    c.fresnel = lobe_params::fresnel(p, "conductor");
+    if (!p.describing() && c.fresnel.kind != FresnelKind::Conductor && c.fresnel.kind != FresnelKind::Schlick)
+      p.fail("fresnel", "must be conductor (exact) or schlick");
+    return c;
+  }
 
   static Conductor exact(Spectrum n, Spectrum k) { return {Fresnel::conductor(n, k)}; }
   static Conductor exact(const ConductorIor& ior) { return exact(ior.n, ior.k); }
@@ -42,8 +52,8 @@ struct Conductor {
   // absorbed), f0 in [0, 1].
   std::string check() const {
     if (fresnel.kind != FresnelKind::Conductor && fresnel.kind != FresnelKind::Schlick)
-      return "conductor: Fresnel kind must be Conductor (exact) or Schlick";
-    return detail::check_fresnel("conductor", fresnel);
+      return problem(name, "Fresnel kind must be Conductor (exact) or Schlick");
+    return fresnel.check(name);
   }
 
   BsdfFlags flags() const { return BsdfFlags::SpecularReflection; }

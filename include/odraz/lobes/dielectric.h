@@ -16,10 +16,10 @@
 #pragma once
 
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/fresnel.h"
 #include "odraz/lobes/mirror.h"
@@ -41,15 +41,19 @@ struct Dielectric {
   Spectrum tint_r{1.0f};    // reflection tint, per channel in [0, 1]
   Spectrum tint_t{1.0f};    // transmission tint, per channel in [0, 1]
 
+  static constexpr std::string_view summary = "a smooth dielectric interface: Fresnel reflection and Snell refraction";
+  static Dielectric from_params(ParamReader& p) {
+    Dielectric d;
+    d.eta = p.get(param::Number{"eta", 1.5f, 1e-3f, 1e3f, "relative IOR, inside over outside"});
+    d.tint_r = p.get(param::Colour{"tint_r", 1.0f, 0.0f, 1.0f, "reflection tint"});
+    d.tint_t = p.get(param::Colour{"tint_t", 1.0f, 0.0f, 1.0f, "transmission tint"});
+    return d;
+  }
+
   // Empty when valid, else a message naming the bad parameter.
   std::string check() const {
-    if (!(eta > 0.0f) || !std::isfinite(eta)) {
-      std::ostringstream os;
-      os << "dielectric: eta = " << eta << " must be finite and > 0";
-      return os.str();
-    }
-    std::string e = detail::check_unit_spectrum("dielectric", "tint_r", tint_r);
-    return e.empty() ? detail::check_unit_spectrum("dielectric", "tint_t", tint_t) : e;
+    return first_problem(check_positive(name, "eta", eta), check_unit(name, "tint_r", tint_r),
+                         check_unit(name, "tint_t", tint_t));
   }
 
   // Guard: a non-positive or non-finite eta (invalid, see check()) behaves as

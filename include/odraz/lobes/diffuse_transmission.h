@@ -18,6 +18,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/sampling.h"
 
@@ -29,6 +30,16 @@ struct DiffuseTransmission {
   Spectrum rho_r{0.5f};        // reflection albedo (glTF: the base colour), [0, 1]
   Spectrum rho_t{1.0f};        // transmission albedo (diffuseTransmissionColor), [0, 1]
   float transmission = 0.5f;   // t (diffuseTransmissionFactor x texture A), [0, 1]
+
+  static constexpr std::string_view summary =
+      "Lambert reflection x (1 - t) and Lambert transmission x t (KHR_materials_diffuse_transmission)";
+  static DiffuseTransmission from_params(ParamReader& p) {
+    DiffuseTransmission d;
+    d.rho_r = lobe_params::albedo(p, {"rho_r", 0.5f, 0.0f, 1.0f, "reflection albedo"});
+    d.rho_t = lobe_params::albedo(p, {"rho_t", 1.0f, 0.0f, 1.0f, "transmission albedo"});
+    d.transmission = p.get(param::Number{"transmission", 0.5f, 0.0f, 1.0f, "the share t transmitted"});
+    return d;
+  }
 
   std::string check() const {
     for (int c = 0; c < 3; ++c) {

@@ -47,6 +47,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/lobes/modified_phong.h"  // odraz::cosine_power
 
 namespace odraz {
@@ -67,6 +68,10 @@ struct Lafortune {
   Spectrum rho_d{0.0f};
   std::array<LafortuneLobe, kMaxLobes> lobes{};
   int count = 0;
+
+  static constexpr std::string_view summary =
+      "sums of generalised cosine lobes (Lafortune et al. 1997): cosine, retroreflective, off-specular or custom";
+  static Lafortune from_params(ParamReader& p);
 
   // Adds a lobe; false (and no change) when all kMaxLobes are in use.
   bool add(const LafortuneLobe& lobe) {
@@ -282,5 +287,35 @@ struct Lafortune {
 
 static_assert(Lobe<Lafortune>);
 static_assert(HasAnalyticAlbedo<Lafortune>);
+
+// config cosine | retroreflective | off-specular (rho_s, n, cz) or custom
+// (lobe_1 .. lobe_4 = cx,cy,cz,n,rho or cx,cy,cz,n,r,g,b), over rho_d.
+inline Lafortune Lafortune::from_params(ParamReader& p) {
+  const Spectrum rho_d = lobe_params::albedo(p, {"rho_d", 0.0f, 0.0f, 1.0f, "diffuse albedo"});
+  const int config = p.get(param::Choice{"config", p.has("lobe_1") || p.has("lobe_2") ? "custom" : "cosine",
+                                         "cosine|retroreflective|off-specular|custom", "the lobe configuration"});
+  if (config == 3 || p.describing()) {
+    Lafortune l;
+    l.rho_d = rho_d;
+    for (int i = 1; i <= kMaxLobes; ++i) {
+      const std::string key = "lobe_" + std::to_string(i);
+      const ParamValue* v = p.get(param::Numbers{key, "custom lobe: cx,cy,cz,n,rho or cx,cy,cz,n,r,g,b"});
+      if (!v) continue;
+      const auto& x = v->numbers;
+      if (x.size() != 5 && x.size() != 7) p.fail(key, "expects cx,cy,cz,n,rho or cx,cy,cz,n,r,g,b");
+      for (float f : x)
+        if (!std::isfinite(f)) p.fail(key, "must be finite");
+      const Spectrum rho = x.size() == 5 ? Spectrum(x[4]) : Spectrum(x[4], x[5], x[6]);
+      l.add({x[0], x[1], x[2], x[3], rho});
+    }
+    if (!p.describing()) return l;
+  }
+  const Spectrum rho_s = p.get(param::Colour{"rho_s", 0.5f, 0.0f, 1.0f, "specular weight (named configurations)"});
+  const float n = p.get(param::Number{"n", 20.0f, 0.0f, 1e7f, "exponent (named configurations)"});
+  if (config == 1) return retroreflective(rho_d, rho_s, n);
+  if (config == 2) return off_specular(rho_d, rho_s, n, p.get(param::Number{"cz", 0.8f, 1e-3f, 1.0f, "off-specular: the z coefficient"}));
+  if (p.describing()) p.get(param::Number{"cz", 0.8f, 1e-3f, 1.0f, "off-specular: the z coefficient"});
+  return generalized_cosine(rho_d, rho_s, n);
+}
 
 }  // namespace odraz

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/sampling.h"
 
@@ -16,11 +17,15 @@ namespace odraz {
 struct Lambert {
   Spectrum rho{0.5f};  // albedo in [0, 1] per channel
 
+  static constexpr std::string_view name = "lambert";
+  static constexpr std::string_view summary = "the ideal diffuse reflector, f = rho / pi";
+  static Lambert from_params(ParamReader& p) {
+    return {lobe_params::albedo(p, {"rho", 0.5f, 0.0f, 1.0f, "albedo"})};
+  }
+
   // Empty when valid, else a message naming the bad parameter.
   std::string check() const {
-    for (int c = 0; c < 3; ++c)
-      if (!(rho[c] >= 0.0f && rho[c] <= 1.0f)) return "lambert: rho must be in [0, 1] per channel";
-    return {};
+    return check_unit(name, "rho", rho);
   }
 
   BsdfFlags flags() const {

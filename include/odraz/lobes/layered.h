@@ -48,6 +48,11 @@ struct Layered {
   Top top;
   Base base;
 
+  // Named after its top; its parameters are the top's and the base's.
+  static constexpr std::string_view name = Top::name;
+  static constexpr std::string_view summary = Top::summary;
+  static Layered from_params(ParamReader& p) { return {Top::from_params(p), Base::from_params(p)}; }
+
   std::string check() const {
     if (std::string e = top.check(); !e.empty()) return e;
     return base.check();

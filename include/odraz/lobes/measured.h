@@ -42,6 +42,7 @@
 #include <utility>
 #include <vector>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/sampling.h"
 
@@ -327,6 +328,25 @@ class MeasuredBrdf {
 // lobes); the owner keeps the table alive while lobes use it.
 struct Measured {
   static constexpr std::string_view name = "measured";
+  static constexpr std::string_view summary = "a measured table (MERL .binary or odraz .csv) times scale";
+
+  // Its parameters: from_params cannot build the lobe, whose table is data
+  // read from `file` (odraz/io/merl.h) that must outlive it; the caller reads
+  // the file and sets `table`. Throws ParamError (no file, an unknown
+  // parameter, a scale outside [0, 1e3]); reads every parameter (ParamReader::finish).
+  struct Params {
+    std::string file;
+    Spectrum scale{1.0f};
+  };
+  static Params read_params(ParamReader& p) {
+    Params m;
+    m.file = p.get(param::Text{"file", "a MERL .binary or odraz .csv file (required)"});
+    m.scale = p.get(param::Colour{"scale", 1.0f, 0.0f, 1e3f, "multiplied in"});
+    if (p.describing()) return m;
+    p.finish();
+    if (m.file.empty()) p.fail("file", "is required (a MERL .binary or odraz .csv file)");
+    return m;
+  }
 
   const MeasuredBrdf* table = nullptr;
   Spectrum scale{1.0f};

@@ -11,10 +11,10 @@
 #pragma once
 
 #include <optional>
-#include <sstream>
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/fresnel.h"
 
@@ -43,43 +43,6 @@ inline bool unit_direction(Vec3 w, Vec3* out) {
 // Mirror direction of a unit wo about the local normal z.
 inline Vec3 reflect_local(Vec3 wo) { return {-wo.x, -wo.y, wo.z}; }
 
-// Empty string when every channel of s is finite and in [0, 1].
-inline std::string check_unit_spectrum(const char* lobe, const char* what, Spectrum s) {
-  for (int c = 0; c < 3; ++c) {
-    if (!std::isfinite(s[c]) || s[c] < 0.0f || s[c] > 1.0f) {
-      std::ostringstream os;
-      os << lobe << ": " << what << " channel " << c << " = " << s[c] << " is outside [0, 1]";
-      return os.str();
-    }
-  }
-  return {};
-}
-
-// Empty string when the Fresnel term's parameters are physical.
-inline std::string check_fresnel(const char* lobe, const Fresnel& f) {
-  std::ostringstream os;
-  switch (f.kind) {
-    case FresnelKind::None: return {};
-    case FresnelKind::Dielectric:
-      if (!(f.eta > 0.0f) || !std::isfinite(f.eta)) os << lobe << ": dielectric Fresnel eta = " << f.eta << " must be > 0";
-      return os.str();
-    case FresnelKind::Conductor:
-      for (int c = 0; c < 3; ++c) {
-        if (!(f.n[c] > 0.0f) || !std::isfinite(f.n[c])) {
-          os << lobe << ": conductor n channel " << c << " = " << f.n[c] << " must be > 0";
-          return os.str();
-        }
-        if (!(f.k[c] >= 0.0f) || !std::isfinite(f.k[c])) {
-          os << lobe << ": conductor k channel " << c << " = " << f.k[c] << " must be >= 0";
-          return os.str();
-        }
-      }
-      return {};
-    case FresnelKind::Schlick: return check_unit_spectrum(lobe, "Schlick f0", f.f0);
-  }
-  return {};
-}
-
 }  // namespace detail
 
 struct Mirror {
@@ -88,13 +51,20 @@ struct Mirror {
   Fresnel fresnel = Fresnel::one();  // angular reflectance
   Spectrum reflectance{1.0f};        // multiplied in, per channel in [0, 1]
 
+  static constexpr std::string_view summary = "the ideal specular reflector, weighted by a Fresnel term";
+  static Mirror from_params(ParamReader& p) {
+    Mirror m;
+    m.fresnel = lobe_params::fresnel(p, "none");
+    m.reflectance = p.get(param::Colour{"reflectance", 1.0f, 0.0f, 1.0f, "multiplied in"});
+    return m;
+  }
+
   // The constant-R mirror.
   static Mirror constant(Spectrum r) { return {Fresnel::one(), r}; }
 
   // Empty when valid, else a message naming the bad parameter.
   std::string check() const {
-    std::string e = detail::check_unit_spectrum("mirror", "reflectance", reflectance);
-    return e.empty() ? detail::check_fresnel("mirror", fresnel) : e;
+    return first_problem(check_unit(name, "reflectance", reflectance), fresnel.check(name));
   }
 
   BsdfFlags flags() const { return is_black(reflectance) ? BsdfFlags::None : BsdfFlags::SpecularReflection; }

@@ -28,6 +28,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/frame.h"
 #include "odraz/sampling.h"
@@ -141,25 +142,27 @@ struct ModifiedPhong {
   Spectrum rho_s{0.3f};  // specular albedo at normal incidence; rho_d + rho_s <= 1
   float n = 20.0f;       // Phong exponent, >= 0 (tested up to 1e6)
 
+  static constexpr std::string_view summary = "the energy-conserving, reciprocal Phong of Lewis 1994; rho_d + rho_s <= 1";
+  static ModifiedPhong from_params(ParamReader& p) {
+    ModifiedPhong mp;
+    mp.rho_d = lobe_params::albedo(p, {"rho_d", 0.5f, 0.0f, 1.0f, "diffuse albedo"});
+    mp.rho_s = p.get(param::Colour{"rho_s", 0.3f, 0.0f, 1.0f, "specular albedo at normal incidence"});
+    mp.n = p.get(param::Number{"n", 20.0f, 0.0f, 1e7f, "Phong exponent"});
+    return mp;
+  }
+
   // Empty when valid, else a message naming the first offending value.
   static std::optional<std::string> validate(Spectrum rho_d, Spectrum rho_s, float n) {
-    char buf[160];
-    const char* ch = "rgb";
     for (int c = 0; c < 3; ++c) {
       if (!(rho_d[c] >= 0.0f) || !(rho_s[c] >= 0.0f) || !std::isfinite(rho_d[c]) || !std::isfinite(rho_s[c])) {
-        std::snprintf(buf, sizeof buf, "modified-phong: rho_d = %g and rho_s = %g in channel %c must be finite and >= 0",
-                      rho_d[c], rho_s[c], ch[c]);
-        return std::string(buf);
+        return problem(name, "rho_d = %g and rho_s = %g in channel %c must be finite and >= 0", rho_d[c], rho_s[c], "rgb"[c]);
       }
       if (rho_d[c] + rho_s[c] > 1.0f) {
-        std::snprintf(buf, sizeof buf, "modified-phong: rho_d + rho_s = %g exceeds 1 in channel %c (energy gain)",
-                      rho_d[c] + rho_s[c], ch[c]);
-        return std::string(buf);
+        return problem(name, "rho_d + rho_s = %g exceeds 1 in channel %c (energy gain)", rho_d[c] + rho_s[c], "rgb"[c]);
       }
     }
     if (!(n >= 0.0f) || !std::isfinite(n)) {
-      std::snprintf(buf, sizeof buf, "modified-phong: exponent n = %g must be finite and >= 0", n);
-      return std::string(buf);
+      return problem(name, "exponent n = %g must be finite and >= 0", n);
     }
     return std::nullopt;
   }

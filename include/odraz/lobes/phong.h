@@ -37,6 +37,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/lobes/modified_phong.h"  // odraz::cosine_power
 
 namespace odraz {
@@ -49,12 +50,21 @@ struct Phong {
   Spectrum ks{0.3f};        // specular coefficient of the shading equation
   float n = 20.0f;          // Phong exponent, >= 0
 
+  static constexpr std::string_view summary = "the original Phong model (non-physical: neither reciprocal nor energy-conserving)";
+  static Phong from_params(ParamReader& p) {
+    Phong ph;
+    ph.kd = p.get(param::Colour{"kd", 0.5f / kPi, 0.0f, 1e3f, "diffuse coefficient (BRDF value; albedo pi kd)"});
+    ph.ks = p.get(param::Colour{"ks", 0.3f, 0.0f, 1e3f, "specular coefficient"});
+    ph.n = p.get(param::Number{"n", 20.0f, 0.0f, 1e7f, "Phong exponent"});
+    return ph;
+  }
+
   // Ranges only: the model has no energy bound to enforce (see above).
   static std::optional<std::string> validate(Spectrum kd, Spectrum ks, float n) {
     for (int c = 0; c < 3; ++c)
       if (!(kd[c] >= 0.0f) || !(ks[c] >= 0.0f) || !std::isfinite(kd[c]) || !std::isfinite(ks[c]))
-        return std::string("phong: kd and ks must be finite and >= 0 in every channel");
-    if (!(n >= 0.0f) || !std::isfinite(n)) return std::string("phong: exponent n must be finite and >= 0");
+        return problem(name, "kd and ks must be finite and >= 0 in every channel");
+    if (!(n >= 0.0f) || !std::isfinite(n)) return problem(name, "exponent n = %g must be finite and >= 0", double(n));
     return std::nullopt;
   }
   std::string check() const { return validate(kd, ks, n).value_or(std::string()); }

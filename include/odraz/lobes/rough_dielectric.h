@@ -45,6 +45,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/fresnel.h"
 #include "odraz/microfacet.h"
@@ -63,14 +64,21 @@ struct RoughDielectric {
   MicrofacetSampling sampling = MicrofacetSampling::VisibleNormals;
   bool multiscatter = false;  // Kulla-Conty energy compensation (see above)
 
+  static constexpr std::string_view summary = "a rough dielectric interface (Walter et al. 2007): microfacet reflection and refraction";
+  static RoughDielectric from_params(ParamReader& p) {
+    RoughDielectric rd;
+    rd.distribution = lobe_params::distribution(p, 0.1f);
+    rd.eta = p.get(param::Number{"eta", 1.5f, 1e-3f, 1e3f, "relative IOR, inside over outside"});
+    rd.masking = lobe_params::masking(p, false);
+    rd.sampling = lobe_params::sampling(p);
+    rd.multiscatter = p.get(param::Switch{"multiscatter", false, "Kulla-Conty multiple-scattering energy"});
+    return rd;
+  }
+
   std::string check() const {
-    if (std::string e = distribution.check(); !e.empty()) return std::string(name) + ": " + e;
-    if (!std::isfinite(eta) || !(eta > 0.0f))
-      return std::string(name) + ": eta must be finite and > 0, got " + std::to_string(eta);
     if (masking == MaskingKind::VCavity)
-      return std::string(name) + ": v-cavity masking is defined for reflection only; use smith-correlated or "
-                                  "smith-separable";
-    return {};
+      return problem(name, "v-cavity masking is defined for reflection only; use smith-correlated or smith-separable");
+    return first_problem(distribution.check(name), check_positive(name, "eta", eta));
   }
 
   // Guard: eta <= 0 or non-finite is treated as index matched, like fresnel.h.

@@ -29,6 +29,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/microfacet_albedo.h"
 #include "odraz/sampling.h"
@@ -42,13 +43,16 @@ struct Sheen {
   Spectrum color{1.0f};    // sheenColorFactor x texture, in [0, 1] per channel
   float roughness = 0.5f;  // sheenRoughnessFactor x texture alpha, in [0, 1]
 
+  static constexpr std::string_view summary = "the Charlie sheen (KHR_materials_sheen) albedo-scaled over a base";
+  static Sheen from_params(ParamReader& p) {
+    Sheen s;
+    s.color = p.get(param::Colour{"color", 1.0f, 0.0f, 1.0f, "sheen colour"});
+    s.roughness = p.get(param::Number{"roughness", 0.5f, 0.0f, 1.0f, "sheen roughness"});
+    return s;
+  }
+
   std::string check() const {
-    for (int c = 0; c < 3; ++c)
-      if (!(color[c] >= 0.0f && color[c] <= 1.0f))
-        return std::string(name) + ": color must be in [0, 1] per channel, got " + std::to_string(color[c]);
-    if (!(roughness >= 0.0f && roughness <= 1.0f))
-      return std::string(name) + ": roughness must be in [0, 1], got " + std::to_string(roughness);
-    return {};
+    return first_problem(check_unit(name, "color", color), check_range(name, "roughness", roughness, 0.0f, 1.0f));
   }
 
   // r as the formulas use it. Guard: NaN reads as kMinRoughness.

@@ -26,6 +26,7 @@
 #include <string>
 #include <string_view>
 
+#include "odraz/lobe_params.h"
 #include "odraz/bsdf.h"
 #include "odraz/fresnel.h"
 #include "odraz/microfacet.h"
@@ -45,33 +46,21 @@ struct TorranceSparrow {
   MicrofacetSampling sampling = MicrofacetSampling::VisibleNormals;
   bool multiscatter = false;  // Kulla-Conty energy compensation (see above)
 
+  static constexpr std::string_view summary = "the microfacet reflection model (Cook-Torrance 1982, Walter et al. 2007)";
+  static TorranceSparrow from_params(ParamReader& p) {
+    TorranceSparrow ts;
+    ts.distribution = lobe_params::distribution(p, 0.25f);
+    ts.fresnel = lobe_params::fresnel(p, "dielectric");
+    ts.tint = p.get(param::Colour{"tint", 1.0f, 0.0f, 1.0f, "specular colour"});
+    ts.masking = lobe_params::masking(p, true);
+    ts.sampling = lobe_params::sampling(p);
+    ts.multiscatter = p.get(param::Switch{"multiscatter", false, "Kulla-Conty multiple-scattering energy"});
+    return ts;
+  }
+
   // Empty when valid, else a message naming the parameter.
   std::string check() const {
-    if (std::string e = distribution.check(); !e.empty()) return std::string(name) + ": " + e;
-    for (int c = 0; c < 3; ++c)
-      if (!std::isfinite(tint[c]) || tint[c] < 0.0f || tint[c] > 1.0f)
-        return std::string(name) + ": tint must be in [0, 1] per channel, got " + std::to_string(tint[c]);
-    switch (fresnel.kind) {
-      case FresnelKind::None: break;
-      case FresnelKind::Dielectric:
-        if (!std::isfinite(fresnel.eta) || !(fresnel.eta > 0.0f))
-          return std::string(name) + ": fresnel eta must be finite and > 0, got " + std::to_string(fresnel.eta);
-        break;
-      case FresnelKind::Conductor:
-        for (int c = 0; c < 3; ++c) {
-          if (!std::isfinite(fresnel.n[c]) || !(fresnel.n[c] > 0.0f))
-            return std::string(name) + ": conductor n must be finite and > 0, got " + std::to_string(fresnel.n[c]);
-          if (!std::isfinite(fresnel.k[c]) || fresnel.k[c] < 0.0f)
-            return std::string(name) + ": conductor k must be finite and >= 0, got " + std::to_string(fresnel.k[c]);
-        }
-        break;
-      case FresnelKind::Schlick:
-        for (int c = 0; c < 3; ++c)
-          if (!std::isfinite(fresnel.f0[c]) || fresnel.f0[c] < 0.0f || fresnel.f0[c] > 1.0f)
-            return std::string(name) + ": schlick f0 must be in [0, 1], got " + std::to_string(fresnel.f0[c]);
-        break;
-    }
-    return {};
+    return first_problem(distribution.check(name), check_unit(name, "tint", tint), fresnel.check(name));
   }
 
   bool smooth() const { return distribution.effectively_smooth(); }
