@@ -58,6 +58,15 @@ def parse_args():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--out", default=os.path.join(REPO, "build", "cycles", "run"))
     p.add_argument("--venv", default=os.path.join(REPO, "build", "cycles", "venv"))
+    p.add_argument("--cycles-single-scatter", action="store_true",
+                   help="diagnostic: Cycles' Principled BSDFs with single-scattering GGX (as odraz's core lobes)")
+    p.add_argument("--odraz-extra", default="",
+                   help="diagnostic: more odraz render options, e.g. --odraz-extra=--no-texture-filtering")
+    p.add_argument("--nearest-textures", action="store_true",
+                   help="diagnostic: every sampler NEAREST in both (no texture interpolation or filtering)")
+    p.add_argument("--sun", type=float, default=0.0, metavar="E",
+                   help="diagnostic: add a directional light of irradiance E W/m^2 (E x 683 lux) from the "
+                        "upper left front, direction (1, -1, -1) (shows which way normal maps tilt)")
     p.add_argument("--reuse", action="store_true", help="keep renders already in OUT")
     p.add_argument("--compare-only", action="store_true", help="only recompute the table from OUT's EXRs")
     return p.parse_args()
@@ -128,16 +137,46 @@ def world_bounds(g):
     return lo, hi
 
 
-def scene_file(path, out_dir, size):
+def add_sun(g, irradiance):
+    """A KHR_lights_punctual directional light shining along d = (1, -1, -1)/sqrt 3: the node's
+    rotation takes its local -z to d (axis -z x d, angle acos(-z . d))."""
+    d = [1 / math.sqrt(3), -1 / math.sqrt(3), -1 / math.sqrt(3)]
+    ax = [d[1], -d[0], 0.0]  # (0, 0, -1) x d
+    n = math.sqrt(ax[0] ** 2 + ax[1] ** 2)
+    ang = math.acos(-d[2])
+    q = [ax[0] / n * math.sin(ang / 2), ax[1] / n * math.sin(ang / 2), 0.0, math.cos(ang / 2)]
+    ext = g.setdefault("extensions", {}).setdefault("KHR_lights_punctual", {}).setdefault("lights", [])
+    ext.append({"type": "directional", "intensity": irradiance * 683.0, "name": "bench_sun"})
+    g.setdefault("extensionsUsed", [])
+    if "KHR_lights_punctual" not in g["extensionsUsed"]:
+        g["extensionsUsed"].append("KHR_lights_punctual")
+    g.setdefault("nodes", []).append({"name": "bench_sun", "rotation": q,
+                                      "extensions": {"KHR_lights_punctual": {"light": len(ext) - 1}}})
+    g["scenes"][g.get("scene", 0)]["nodes"].append(len(g["nodes"]) - 1)
+
+
+def scene_file(path, out_dir, size, nearest=False, sun=0.0):
     """(file to render, width, height, camera name): the model itself when it has a camera,
-    else a wrapper with a framing camera (absolute URIs to the model's files)."""
+    else a wrapper with a framing camera (URIs to the model's files through a link). With
+    NEAREST (diagnostic), a wrapper in either case whose samplers all point-sample."""
     with open(path) as f:
         g = json.load(f)
-    if g.get("cameras"):
+    own = bool(g.get("cameras"))
+    if own:
         cam = g["cameras"][0]
         aspect = cam.get("perspective", {}).get("aspectRatio") or 1.0
         w, h = (size, max(1, round(size / aspect))) if aspect >= 1 else (max(1, round(size * aspect)), size)
-        return path, w, h, None
+        if not nearest and not sun:
+            return path, w, h, None
+    if sun:
+        add_sun(g, sun)
+    if nearest:
+        g["samplers"] = [dict(sm, magFilter=9728, minFilter=9728) for sm in g.get("samplers", [])]
+        g["samplers"].append({"magFilter": 9728, "minFilter": 9728})
+        for t in g.get("textures", []):
+            t.setdefault("sampler", len(g["samplers"]) - 1)
+    if own:
+        return write_wrapper(g, path, out_dir), w, h, None
     lo, hi = world_bounds(g)
     ctr, ext = (lo + hi) / 2, hi - lo
     aspect = min(max(ext[0] / max(ext[1], 1e-9), 0.75), 16 / 9)
@@ -146,6 +185,15 @@ def scene_file(path, out_dir, size):
     yfov = math.radians(40.0)
     t = math.tan(yfov / 2)
     dist = 1.08 * max(ext[1] / 2 / t, ext[0] / 2 / (t * aspect)) + ext[2] / 2
+    g.setdefault("cameras", []).append({"type": "perspective", "name": "bench_camera", "perspective": {
+        "yfov": yfov, "aspectRatio": aspect, "znear": max(dist - ext[2], 1e-3) * 0.01, "zfar": 4 * (dist + ext[2])}})
+    g.setdefault("nodes", []).append({"name": "bench_camera", "camera": len(g["cameras"]) - 1,
+                                      "translation": [float(ctr[0]), float(ctr[1]), float(ctr[2] + dist)]})
+    g["scenes"][g.get("scene", 0)]["nodes"].append(len(g["nodes"]) - 1)
+    return write_wrapper(g, path, out_dir), w, h, "bench_camera"
+
+
+def write_wrapper(g, path, out_dir):
     # odraz refuses absolute URIs and ".." segments; it follows a symbolic link into a folder
     # given with --allow-dir. So the wrapper reaches the model's files through a link to its folder.
     stem = os.path.splitext(os.path.basename(path))[0]
@@ -158,15 +206,10 @@ def scene_file(path, out_dir, size):
             u = it.get("uri")
             if u and not u.startswith("data:"):
                 it["uri"] = urllib.parse.quote(stem + ".files") + "/" + u
-    g.setdefault("cameras", []).append({"type": "perspective", "name": "bench_camera", "perspective": {
-        "yfov": yfov, "aspectRatio": aspect, "znear": max(dist - ext[2], 1e-3) * 0.01, "zfar": 4 * (dist + ext[2])}})
-    g.setdefault("nodes", []).append({"name": "bench_camera", "camera": len(g["cameras"]) - 1,
-                                      "translation": [float(ctr[0]), float(ctr[1]), float(ctr[2] + dist)]})
-    g["scenes"][g.get("scene", 0)]["nodes"].append(len(g["nodes"]) - 1)
-    out = os.path.join(out_dir, os.path.splitext(os.path.basename(path))[0] + ".bench.gltf")
+    out = os.path.join(out_dir, stem + ".bench.gltf")
     with open(out, "w") as f:
         json.dump(g, f)
-    return out, w, h, "bench_camera"
+    return out
 
 
 # ---- renders ----------------------------------------------------------------------------------
@@ -182,18 +225,20 @@ def run(cmd, log):
     return time.time() - t0
 
 
-def render_odraz(a, scene, model_dir, w, h, spp, seed, out, log):
+def render_odraz(a, scene, model_dir, w, h, spp, seed, out, cam, log):
     cmd = [a.odraz, "render", scene, "-o", out, "--spp", str(spp), "--width", str(w), "--height", str(h),
            "--max-depth", str(a.depth), "--sky", "1,1,1", "--filter", "box", "--seed", str(seed),
            "-t", str(a.threads), "--allow-dir", model_dir]
-    if scene.endswith(".bench.gltf"):
-        cmd += ["--camera", "bench_camera"]
+    if cam:
+        cmd += ["--camera", cam]
+    cmd += a.odraz_extra.split()
     return run(cmd, log)
 
 
 def render_cycles(a, scene, w, h, spp, seed, out, cam, log):
     args = {"scene": scene, "out": out, "width": w, "height": h, "spp": spp, "seed": seed,
-            "bounces": a.depth - 1, "threads": a.threads, "camera": cam}
+            "bounces": a.depth - 1, "threads": a.threads, "camera": cam,
+            "single_scatter": a.cycles_single_scatter}
     return run([sys.executable, os.path.join(HERE, "cycles_render.py"), json.dumps(args)], log)
 
 
@@ -341,7 +386,7 @@ def main():
         if not path:
             print("%s: not in %s, skipped" % (name, a.assets), flush=True)
             continue
-        scene, w, h, cam = scene_file(path, a.out, a.size)
+        scene, w, h, cam = scene_file(path, a.out, a.size, a.nearest_textures, a.sun)
         pre = os.path.join(a.out, name)
         half = max(1, a.spp // 2)
         t_o = t_c = 0.0
@@ -349,7 +394,7 @@ def main():
             for k, seed in enumerate((1, 2)):
                 oe, ce = "%s.odraz%d.exr" % (pre, k), "%s.cycles%d.exr" % (pre, k)
                 if not a.compare_only and not (a.reuse and os.path.exists(oe)):
-                    t_o += render_odraz(a, scene, os.path.dirname(path), w, h, half, seed, oe, pre + ".odraz.log")
+                    t_o += render_odraz(a, scene, os.path.dirname(path), w, h, half, seed, oe, cam, pre + ".odraz.log")
                 if not a.compare_only and not (a.reuse and os.path.exists(ce)):
                     t_c += render_cycles(a, scene, w, h, half, seed, ce, cam, pre + ".cycles.log")
         except RuntimeError as e:

@@ -3,7 +3,8 @@
 Run inside the venv that compare.py makes (it has bpy from PyPI):
 
     python cycles_render.py '{"scene": ..., "out": ..., "width": W, "height": H, "spp": N,
-                             "seed": S, "bounces": B, "threads": T, "camera": NAME or null}'
+                             "seed": S, "bounces": B, "threads": T, "camera": NAME or null,
+                             "single_scatter": false}'
 
 Settings that make Cycles path-trace plainly, so that it estimates the same integral as odraz:
 no sample clamping (direct or indirect), light threshold 0, filter glossy 0, caustics on,
@@ -43,6 +44,15 @@ def main():
                     lt.use_soft_falloff = False
             elif lt.type == "SUN":
                 lt.angle = 0.0
+
+    if a.get("single_scatter"):
+        # Diagnostic: the Principled BSDF's single-scattering GGX (odraz's core metal lobe)
+        # instead of Blender's default multiple-scattering GGX.
+        for m in bpy.data.materials:
+            if m.node_tree:
+                for n in m.node_tree.nodes:
+                    if n.type == "BSDF_PRINCIPLED":
+                        n.distribution = "GGX"
 
     world = bpy.data.worlds.new("uniform_white")
     scene.world = world
