@@ -72,12 +72,20 @@ def parse_args():
     return p.parse_args()
 
 
+def usage_error(msg):
+    print("compare.py: " + msg, file=sys.stderr)
+    sys.exit(2)
+
+
 def ensure_venv(venv):
     """Re-execute inside VENV (made and filled on first use)."""
     py = os.path.join(venv, "bin", "python")
     if os.path.realpath(sys.prefix) == os.path.realpath(venv):
         return
     if not os.path.exists(py):
+        if sys.version_info[:2] != (3, 11):
+            usage_error("bpy 5.0 needs CPython 3.11 to make the venv %s; this is %s (run it with "
+                     "a python3.11, or give --venv an existing one)" % (venv, sys.version.split()[0]))
         print("making the venv %s (bpy==5.0.*, numpy, OpenEXR, Pillow)" % venv, flush=True)
         subprocess.check_call([sys.executable, "-m", "venv", venv])
         subprocess.check_call([py, "-m", "pip", "install", "-q", "bpy==5.0.*", "numpy<2", "OpenEXR", "Pillow"])
@@ -378,6 +386,11 @@ def fmt(k, v):
 
 def main():
     a = parse_args()
+    if not (os.path.isfile(a.odraz) and os.access(a.odraz, os.X_OK)):
+        usage_error("--odraz %s is not an executable (build it: cmake --build build/release "
+                 "--target odraz)" % a.odraz)
+    if not os.path.isdir(a.assets):
+        usage_error("--assets %s is not a folder" % a.assets)
     ensure_venv(os.path.abspath(a.venv))
     os.makedirs(a.out, exist_ok=True)
     rows = []
