@@ -40,7 +40,7 @@ target_compile_definitions(odraz_integrator PRIVATE ODRAZ_VERSION="${PROJECT_VER
 # mpi: render::PassExchange over MPI (the only code that knows MPI), linked
 # by the CLI only; without it `odraz render` is the same program minus mpirun.
 if(ODRAZ_WITH_MPI)
-  add_library(odraz_mpi STATIC mpi/mpi_exchange.cpp)
+  add_library(odraz_mpi STATIC mpi/mpi_exchange.cpp mpi/supervisor.cpp)
   target_link_libraries(odraz_mpi PUBLIC odraz_integrator PRIVATE MPI::MPI_CXX odraz_warnings)
 endif()
 

@@ -26,6 +26,7 @@
 #include "scene/gltf_loader.h"
 #ifdef ODRAZ_WITH_MPI
 #include "mpi/mpi_exchange.h"
+#include "mpi/supervisor.h"
 #endif
 
 namespace odraz::cli {
@@ -83,6 +84,7 @@ std::string format_duration(double s) {
 // refused rather than run as that many identical renders.
 std::unique_ptr<render::PassExchange> start_distributed(int& argc, char**& argv, int timeout_seconds) {
 #ifdef ODRAZ_WITH_MPI
+  mpi::supervise_rank("odraz render", argv);  // a rank killed by a signal: exit 1 and a message (mpi/supervisor.h)
   return mpi::start_if_launched(&argc, &argv, double(timeout_seconds));
 #else
   (void)argc, (void)argv, (void)timeout_seconds;

@@ -11,8 +11,8 @@
 // rank spent on its own share of the pass. A failed or overdue collective
 // (a rank died, hangs, or its link broke) prints one message naming this
 // rank and ends the whole job with MPI_Abort(exit code 1) before anything is
-// written. (A rank killed outright is usually noticed first by mpirun, which
-// then ends the job itself with that rank's status, e.g. 137 for SIGKILL.)
+// written. (A rank killed outright is noticed by its supervisor,
+// mpi/supervisor.h, which ends the job with exit 1 and a message.)
 #pragma once
 
 #include <memory>

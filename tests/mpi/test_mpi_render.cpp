@@ -19,6 +19,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -66,9 +67,9 @@ constexpr bool kWithMpi = false;
 const char* const kMpiexec = "";
 #endif
 
-// The pid of the child of `parent` that is MPI rank `rank` (its environment
-// says OMPI_COMM_WORLD_RANK), or -1.
-pid_t rank_pid(pid_t parent, int rank) {
+// The pids of the children of `parent`.
+std::vector<pid_t> children(pid_t parent) {
+  std::vector<pid_t> out;
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string name = e.path().filename().string();
     if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
@@ -80,11 +81,22 @@ pid_t rank_pid(pid_t parent, int rank) {
     char state = 0;
     int ppid = 0;
     rest >> state >> ppid;
-    if (ppid != parent) continue;
-    std::ifstream env(e.path() / "environ", std::ios::binary);
+    if (ppid == parent) out.push_back(pid_t(std::stoi(name)));
+  }
+  return out;
+}
+
+// The pid of the process that renders as MPI rank `rank` of the mpirun
+// `parent`, or -1: mpirun's child whose environment says
+// OMPI_COMM_WORLD_RANK=rank is the rank's supervisor (mpi/supervisor.h);
+// its child is the rank proper, which runs MPI and the render.
+pid_t rank_pid(pid_t parent, int rank) {
+  for (pid_t p : children(parent)) {
+    std::ifstream env("/proc/" + std::to_string(p) + "/environ", std::ios::binary);
     const std::string vars((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
-    if (vars.find(std::string("OMPI_COMM_WORLD_RANK=") + std::to_string(rank) + '\0') != std::string::npos)
-      return pid_t(std::stoi(name));
+    if (vars.find(std::string("OMPI_COMM_WORLD_RANK=") + std::to_string(rank) + '\0') == std::string::npos) continue;
+    const std::vector<pid_t> worker = children(p);
+    return worker.size() == 1 ? worker[0] : -1;
   }
   return -1;
 }
@@ -247,27 +259,31 @@ TEST_F(Mpi, CheckpointOfRankZeroResumes) {
               1e-5 * attr<float>(a1, "odraz:relativeRmseEstimate"));
 }
 
-// A rank killed mid-render ends the job without output: mpirun sees rank 1
-// die and ends the job with its status (128 + SIGKILL), before rank 0 could
-// write anything.
-TEST_F(Mpi, KilledRankEndsTheJobWithoutOutput) {
+// A rank killed mid-render (SIGKILL, as the OOM killer sends) ends the job
+// with exit 1 and one message naming the rank, its host and pid, before rank
+// 0 could write anything: the rank's supervisor sees its death and exits 1,
+// and mpirun ends the job with that status (mpi/supervisor.h).
+TEST_F(Mpi, KilledRankEndsTheJobWithExit1AndNoOutput) {
   const std::string out = dir.file("killed.exr");
   RunOptions opt;
   opt.timeout_s = 60.0;
-  bool killed = false;
+  pid_t killed = -1;
   opt.on_poll = [&](pid_t mpirun_pid, double t) {
-    if (killed || t < 0.5) return;
+    if (killed > 0 || t < 0.5) return;
     const pid_t victim = rank_pid(mpirun_pid, 1);
     if (victim > 0 && cli_test::catches_signal(victim, SIGTERM)) {  // rendering: its handlers are in place
       ::kill(victim, SIGKILL);
-      killed = true;
+      killed = victim;
     }
   };
   const RunResult r = mpirun(2, small(out, {"--spp", "16000000", "-q"}), opt);
-  ASSERT_TRUE(killed) << r.describe();
+  ASSERT_GT(killed, 0) << r.describe();
   EXPECT_FALSE(r.timed_out) << r.describe();
-  EXPECT_NE(r.exit_code, 0) << r.describe();
-  EXPECT_NE(r.err.find("rank 1"), std::string::npos) << r.describe();
+  EXPECT_EQ(r.exit_code, 1) << r.describe();
+  EXPECT_NE(r.err.find("odraz render: error: rank 1 (host "), std::string::npos) << r.describe();
+  EXPECT_NE(r.err.find("pid " + std::to_string(killed) + ") was killed by signal 9"), std::string::npos)
+      << r.describe();
+  EXPECT_NE(r.err.find("the job ends without output"), std::string::npos) << r.describe();
   expect_no_output(out);
 }
 
