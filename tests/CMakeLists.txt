@@ -43,7 +43,8 @@ if(ODRAZ_BUILD_RENDERER)
   # The shared library through its public header (odraz_image only to read
   # written EXRs back).
   odraz_add_test_dir(api api odraz::render odraz_image)
-  foreach(_cli_test cli_test_cli cli_test_study cli_test_kernel_cli cli_test_fit_cli cli_test_gltf_cli cli_test_merge_cli)
+  foreach(_cli_test cli_test_cli cli_test_study cli_test_kernel_cli cli_test_fit_cli cli_test_gltf_cli cli_test_merge_cli
+                    api_test_render_api_merge)
     if(TARGET ${_cli_test})
       add_dependencies(${_cli_test} odraz)
     endif()

@@ -8,8 +8,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <optional>
 #include <string>
@@ -345,35 +343,13 @@ int cmd_render(int argc, char** argv) {
     const geometry::Geometry geometry(scene);
 
     // ---- checkpoint / resume -------------------------------------------------------
-    // The scene's fingerprint: hashes of the scene file's bytes, of what was
-    // loaded from it and the files it names (Scene::content_hash: geometry and
-    // textures, so an edited .bin or image changes it), of the environment
-    // map's and measured-BRDF files' bytes, and the options that change the
-    // scene after loading (docs/robustness.md).
-    // It is also the odraz:settingsKey attribute's (odraz merge compares it).
+    // The scene's fingerprint (renderer.h scene_fingerprint), after the
+    // environment options changed the scene; it is also the
+    // odraz:settingsKey attribute's (odraz merge compares it).
+    const std::string fp =
+        render::scene_fingerprint(render::file_hash(scene_path), scene, lo.scene_index, lo.light_units);
+    const std::string checkpoint_key = render::checkpoint_key(rs, fp), settings_key = render::settings_key(rs, fp);
     std::optional<render::Checkpoint> resumed;
-    std::string checkpoint_key, settings_key;
-    {
-      auto file_hash = [](const std::string& path) {
-        std::ifstream f(path, std::ios::binary);
-        const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-        return std::to_string(fnv1a(bytes.data(), bytes.size()));
-      };
-      std::string fp = file_hash(scene_path) + " scene " + std::to_string(lo.scene_index) + " units " +
-                       scene::to_string(lo.light_units) + " variant " + std::to_string(scene.variant) + " content " +
-                       std::to_string(scene.content_hash());
-      const scene::Environment& e = scene.environment;
-      fp += " env " + std::to_string(int(e.type)) + " " + e.map_path + " " + std::to_string(e.scale) + " " +
-            std::to_string(e.rotation_deg) + " " + std::to_string(e.radiance.x) + "," + std::to_string(e.radiance.y) +
-            "," + std::to_string(e.radiance.z);
-      if (e.type == scene::Environment::Type::Map) fp += " map " + file_hash(e.map_path);
-      for (const scene::Material& m : scene.materials) {
-        const auto it = m.lobe_params.find("file");
-        if (m.lobe == "measured" && it != m.lobe_params.end()) fp += " measured " + file_hash(it->second.text);
-      }
-      checkpoint_key = render::checkpoint_key(rs, fp);
-      settings_key = render::settings_key(rs, fp);
-    }
     if (resume && root) {  // rank 0 holds the sums (render/exchange.h)
       resumed = render::read_checkpoint(checkpoint_path, checkpoint_key);
       if (resumed->samples > rs.spp)

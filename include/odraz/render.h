@@ -101,6 +101,15 @@ struct Settings {
   double target_error = 0.0; // stop when the relative RMSE's upper bound is <= this; 0: none
   bool default_light = true; // a scene with no light of any kind is lit by a uniform white sky of 1
   bool texture_filtering = true; // textures over the pixel footprint on mip pyramids; false: level 0 only
+  // Render the samples sample_offset .. sample_offset + spp - 1 of the seed's
+  // sequence (even: whole batch pairs of the error estimate), as `odraz render
+  // --sample-offset`: renders of disjoint ranges (or of other seeds) combine
+  // with `odraz merge` into the render of all their samples.
+  int sample_offset = 0;
+  // Keep in the Image what `odraz merge` needs (Image::merge_channels), so
+  // that write_exr's file can be merged; the odraz:settingsKey and
+  // odraz:sampleRanges attributes it compares are always there.
+  bool merge_channels = false;
 };
 
 // ---- results ----------------------------------------------------------------
@@ -144,6 +153,12 @@ struct Image {
   // (odraz:spp, odraz:seed, odraz:relativeRmseEstimate, ...) and OpenEXR's
   // chromaticities, worldToCamera and worldToNDC.
   std::map<std::string, Attribute> attributes;
+  // With Settings::merge_channels: the channels `odraz merge` rebuilds each
+  // pixel's sums from (docs/output.md: odraz.meanLo.R, ..., odraz.count),
+  // merge_channel_names.size() floats per pixel in the order of rgb's pixels;
+  // write_exr writes them after R, G, B (float files only). Empty otherwise.
+  std::vector<std::string> merge_channel_names;
+  std::vector<float> merge_channels;
 };
 
 // ---- scenes and rendering -----------------------------------------------------
@@ -197,11 +212,13 @@ class ODRAZ_RENDER_API Scene {
 };
 
 // ---- writing ----------------------------------------------------------------
-// Writes `image` as an OpenEXR file (channels R, G, B; float or half
+// Writes `image` as an OpenEXR file (channels R, G, B, then the merge
+// channels when the image has them and `half` is false; float or half
 // pixels) with its attributes, atomically (a temporary file, then rename:
 // a failure leaves any previous file untouched). Throws RuntimeError naming
 // the path when it cannot be written, InputError when `image` is not whole
-// (rgb.size() != width * height * 3).
+// (rgb.size() != width * height * 3, or merge_channels not
+// width * height * merge_channel_names.size()).
 ODRAZ_RENDER_API void write_exr(const std::string& path, const Image& image, bool half = false);
 
 }  // namespace odraz::renderer

@@ -5,12 +5,14 @@
 // with hidden visibility).
 #include "odraz/render.h"
 
+#include <algorithm>
 #include <type_traits>
 #include <exception>
 #include <new>
 #include <utility>
 
 #include "common/error.h"
+#include "common/hash.h"
 #include "geometry/geometry.h"
 #include "image/image_io.h"
 #include "render/renderer.h"
@@ -27,6 +29,10 @@ const char* version() { return render::version(); }
 
 struct Scene::Impl {
   scene::Scene scene;
+  // For the scene's fingerprint (render::scene_fingerprint): the hash of the
+  // file's or the in-memory glTF's bytes, and the options it was loaded with.
+  std::string source_hash;
+  scene::LoadOptions options;
   // Built from `scene`, which it references: declared after it, destroyed first.
   std::unique_ptr<geometry::Geometry> geometry;
 };
@@ -113,6 +119,8 @@ render::RenderSettings internal_settings(const Settings& s) {
   rs.target_error = s.target_error;
   rs.default_light = s.default_light;
   rs.texture_filtering = s.texture_filtering;
+  rs.sample_offset = s.sample_offset;
+  rs.merge_channels = s.merge_channels;
   return rs;
 }
 
@@ -132,7 +140,9 @@ const Scene::Impl& Scene::impl() const {
 Scene Scene::from_file(const std::string& path, const LoadOptions& options) {
   return translate([&] {
     auto impl = std::make_unique<Impl>();
-    impl->scene = scene::load_gltf(path, load_options(options));
+    impl->options = load_options(options);
+    impl->scene = scene::load_gltf(path, impl->options);
+    impl->source_hash = render::file_hash(path);  // as `odraz render` does: their EXRs merge
     impl->geometry = std::make_unique<geometry::Geometry>(impl->scene);
     return Scene(std::move(impl));
   });
@@ -142,7 +152,9 @@ Scene Scene::from_memory(std::string_view data, const std::string& base_dir, con
                          const std::string& name) {
   return translate([&] {
     auto impl = std::make_unique<Impl>();
-    impl->scene = scene::load_gltf_from_memory(data.data(), data.size(), base_dir, load_options(options), name);
+    impl->options = load_options(options);
+    impl->scene = scene::load_gltf_from_memory(data.data(), data.size(), base_dir, impl->options, name);
+    impl->source_hash = std::to_string(fnv1a(data.data(), data.size()));
     impl->geometry = std::make_unique<geometry::Geometry>(impl->scene);
     return Scene(std::move(impl));
   });
@@ -196,7 +208,20 @@ Image render(const Scene& scene, const Settings& settings, const ProgressCallbac
     Image img;
     img.width = r.image.width;
     img.height = r.image.height;
-    img.rgb = std::move(r.image.pixels);  // R, G, B only: no AOVs are requested
+    // R, G, B (no AOVs are requested), then the merge channels when asked for.
+    const size_t nc = size_t(r.image.channels()), px = size_t(r.image.width) * size_t(r.image.height);
+    if (nc == 3) {
+      img.rgb = std::move(r.image.pixels);
+    } else {
+      img.rgb.resize(px * 3);
+      img.merge_channel_names.assign(r.image.channel_names.begin() + 3, r.image.channel_names.end());
+      img.merge_channels.resize(px * (nc - 3));
+      for (size_t i = 0; i < px; ++i) {
+        std::copy_n(r.image.pixels.begin() + std::ptrdiff_t(i * nc), 3, img.rgb.begin() + std::ptrdiff_t(i * 3));
+        std::copy_n(r.image.pixels.begin() + std::ptrdiff_t(i * nc + 3), nc - 3,
+                    img.merge_channels.begin() + std::ptrdiff_t(i * (nc - 3)));
+      }
+    }
     img.samples = r.samples;
     img.partial = r.partial;
     img.stopped_by = render::to_string(r.stopped);
@@ -206,7 +231,10 @@ Image render(const Scene& scene, const Settings& settings, const ProgressCallbac
     img.setup_seconds = r.setup_seconds;
     img.rays = r.rays;
     img.default_light_used = r.default_light_used;
-    for (auto& [key, value] : render::exr_attributes(s.scene.source_path, rs, r))
+    // odraz:settingsKey, as `odraz render` writes it (odraz merge compares it).
+    const std::string settings_key = render::settings_key(
+        rs, render::scene_fingerprint(s.source_hash, s.scene, s.options.scene_index, s.options.light_units));
+    for (auto& [key, value] : render::exr_attributes(s.scene.source_path, rs, r, settings_key))
       img.attributes.emplace(key, std::visit(
                                       [](const auto& v) -> Attribute {
                                         using T = std::decay_t<decltype(v)>;
@@ -227,11 +255,26 @@ void write_exr(const std::string& path, const Image& image, bool half) {
       throw InputError(path + ": cannot write the image: it holds " + std::to_string(image.rgb.size()) +
                        " floats, not width x height x 3 = " + std::to_string(image.width) + " x " +
                        std::to_string(image.height) + " x 3");
+    const size_t px = size_t(image.width) * size_t(image.height), extra = image.merge_channel_names.size();
+    if (image.merge_channels.size() != px * extra)
+      throw InputError(path + ": cannot write the image: it holds " + std::to_string(image.merge_channels.size()) +
+                       " merge channel floats, not width x height x " + std::to_string(extra));
     image::FloatImage fi;
     fi.width = image.width;
     fi.height = image.height;
     fi.channel_names = {"R", "G", "B"};
-    fi.pixels = image.rgb;
+    // The merge channels are float (render/merge.h): none in a half file, as `odraz render --half`.
+    if (half || extra == 0) {
+      fi.pixels = image.rgb;
+    } else {
+      fi.channel_names.insert(fi.channel_names.end(), image.merge_channel_names.begin(), image.merge_channel_names.end());
+      fi.pixels.resize(px * (3 + extra));
+      for (size_t i = 0; i < px; ++i) {
+        std::copy_n(image.rgb.begin() + std::ptrdiff_t(i * 3), 3, fi.pixels.begin() + std::ptrdiff_t(i * (3 + extra)));
+        std::copy_n(image.merge_channels.begin() + std::ptrdiff_t(i * extra), extra,
+                    fi.pixels.begin() + std::ptrdiff_t(i * (3 + extra) + 3));
+      }
+    }
     image::Attributes attrs;
     for (const auto& [key, value] : image.attributes)
       attrs.emplace(key, std::visit(

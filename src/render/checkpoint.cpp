@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "scene/gltf_loader.h"
 
 namespace odraz::render {
 
@@ -37,6 +38,28 @@ std::string settings_key(const RenderSettings& s, const std::string& scene_finge
   for (size_t i = 0; i < s.aovs.size(); ++i) k << (i ? "," : "") << to_string(s.aovs[i]);
   k << "\n";
   return k.str();
+}
+
+std::string file_hash(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return std::to_string(fnv1a(bytes.data(), bytes.size()));
+}
+
+std::string scene_fingerprint(const std::string& source_hash, const scene::Scene& scene, int scene_index,
+                              scene::LightUnits light_units) {
+  std::string fp = source_hash + " scene " + std::to_string(scene_index) + " units " + scene::to_string(light_units) +
+                   " variant " + std::to_string(scene.variant) + " content " + std::to_string(scene.content_hash());
+  const scene::Environment& e = scene.environment;
+  fp += " env " + std::to_string(int(e.type)) + " " + e.map_path + " " + std::to_string(e.scale) + " " +
+        std::to_string(e.rotation_deg) + " " + std::to_string(e.radiance.x) + "," + std::to_string(e.radiance.y) +
+        "," + std::to_string(e.radiance.z);
+  if (e.type == scene::Environment::Type::Map) fp += " map " + file_hash(e.map_path);
+  for (const scene::Material& m : scene.materials) {
+    const auto it = m.lobe_params.find("file");
+    if (m.lobe == "measured" && it != m.lobe_params.end()) fp += " measured " + file_hash(it->second.text);
+  }
+  return fp;
 }
 
 std::string checkpoint_key(const RenderSettings& s, const std::string& scene_fingerprint) {

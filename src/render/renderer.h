@@ -76,6 +76,7 @@
 #include "render/film.h"
 #include "render/integrator.h"
 #include "render/sampler.h"
+#include "scene/gltf_loader.h"
 #include "scene/scene.h"
 
 namespace odraz::render {
@@ -239,6 +240,21 @@ image::Attributes exr_attributes(const std::string& scene_path, const RenderSett
 // and the settings. The checkpoint key adds the seed and the range
 // (checkpoint.h), odraz merge compares it (merge.h).
 std::string settings_key(const RenderSettings& settings, const std::string& scene_fingerprint);
+
+// The scene's fingerprint for settings_key and checkpoint_key: `source_hash`
+// (file_hash of the scene file, or the hash of an in-memory glTF's bytes),
+// the load options that pick what is loaded (scene index, light units, the
+// variant), what was loaded and the files it names (Scene::content_hash:
+// geometry and textures, so an edited .bin or image changes it), the
+// environment (as the caller left it: --env, --sky change it after loading)
+// with its map file's bytes, and the measured-BRDF files' bytes
+// (docs/robustness.md). `odraz render` and the library (odraz/render.h)
+// both use it, so their EXRs merge (merge.h).
+std::string scene_fingerprint(const std::string& source_hash, const scene::Scene& scene, int scene_index,
+                              scene::LightUnits light_units);
+// The FNV-1a hash of a file's bytes, as decimal text (of no bytes when it
+// cannot be read).
+std::string file_hash(const std::string& path);
 
 // The image of a film (the channels above, the variance AOV scaled by the
 // estimate's qmc_factor, spectral renders clipped to the gamut when

@@ -110,6 +110,8 @@ TEST(RenderApi, SettingsDefaultsAreTheRenderersDefaults) {
   EXPECT_EQ(p.time_budget, r.time_budget);
   EXPECT_EQ(p.target_error, r.target_error);
   EXPECT_EQ(p.default_light, r.default_light);
+  EXPECT_EQ(p.sample_offset, r.sample_offset);
+  EXPECT_EQ(p.merge_channels, r.merge_channels);
   EXPECT_EQ(int(rd::LoadOptions{}.light_units), int(odraz::scene::LoadOptions{}.light_units));
   EXPECT_EQ(r.integrator, odraz::render::IntegratorKind::Path);
   EXPECT_EQ(p.integrator, rd::Integrator::Path);
