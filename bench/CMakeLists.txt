@@ -16,5 +16,5 @@ endforeach()
 # of docs/distributed.md: `mpirun -n N bench_reduce`, `bench_reduce --local`.
 if(ODRAZ_BUILD_RENDERER AND ODRAZ_WITH_MPI)
   add_executable(bench_reduce bench_reduce.cpp)
-  target_link_libraries(bench_reduce PRIVATE odraz_mpi odraz_warnings)
+  target_link_libraries(bench_reduce PRIVATE odraz_mpi MPI::MPI_CXX odraz_warnings)
 endif()

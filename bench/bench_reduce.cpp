@@ -13,9 +13,15 @@
 //       with a deadline, MPI_Igather of the rates, add_state), each
 //       repetition after a barrier (Session::finish) so that no rank waits
 //       for another's compute.
-// One line per size: "reduce N W H MB median min" or "local W H MB export
-// add sum" (medians over R repetitions, seconds). bench/fit_reduce.py fits
+//   mpirun -n N bench_reduce --raw [--sizes WxH,...] [--reps R]
+//       the same doubles through a plain blocking MPI_Reduce (MPI_SUM onto
+//       rank 0, after MPI_Barrier): the transport and MPI's adds alone,
+//       without odraz's copies and polling.
+// One line per size: "reduce N W H MB median min" ("raw ..." for --raw) or
+// "local W H MB export add sum" (medians over R repetitions, seconds). bench/fit_reduce.py fits
 // the model's constants to these lines.
+#include <mpi.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -80,13 +86,14 @@ std::vector<std::pair<int, int>> parse_sizes(const char* text) {
 int main(int argc, char** argv) {
   std::vector<std::pair<int, int>> sizes = {{256, 256}, {1024, 576}, {1920, 1080}};
   int reps = 7;
-  bool local = false;
+  bool local = false, raw = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--local")) local = true;
+    else if (!std::strcmp(argv[i], "--raw")) raw = true;
     else if (!std::strcmp(argv[i], "--sizes") && i + 1 < argc) sizes = parse_sizes(argv[++i]);
     else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: [mpirun -n N] bench_reduce [--local] [--sizes WxH,...] [--reps R]\n");
+      std::fprintf(stderr, "usage: [mpirun -n N] bench_reduce [--local | --raw] [--sizes WxH,...] [--reps R]\n");
       return 2;
     }
   }
@@ -125,15 +132,27 @@ int main(int argc, char** argv) {
     report.seconds = 1.0;
     report.samples = 2.0;
     std::vector<double> t;
-    session.reduce(pass, report, &sum);  // warm-up: buffers allocated, pages touched
-    for (int r = 0; r < reps; ++r) {
-      session.finish();  // a barrier: every rank starts the reduction together
-      const auto t0 = Clock::now();
-      session.reduce(pass, report, &sum);
-      t.push_back(seconds_since(t0));
+    if (raw) {
+      std::vector<double> send(pass.state_size()), recv(session.rank() == 0 ? send.size() : 0);
+      pass.export_state(send.data());
+      for (int r = 0; r <= reps; ++r) {  // r = 0: warm-up
+        MPI_Barrier(MPI_COMM_WORLD);
+        const auto t0 = Clock::now();
+        MPI_Reduce(send.data(), session.rank() == 0 ? recv.data() : nullptr, int(send.size()), MPI_DOUBLE, MPI_SUM, 0,
+                   MPI_COMM_WORLD);
+        if (r > 0) t.push_back(seconds_since(t0));
+      }
+    } else {
+      session.reduce(pass, report, &sum);  // warm-up: buffers allocated, pages touched
+      for (int r = 0; r < reps; ++r) {
+        session.finish();  // a barrier: every rank starts the reduction together
+        const auto t0 = Clock::now();
+        session.reduce(pass, report, &sum);
+        t.push_back(seconds_since(t0));
+      }
     }
     if (session.rank() == 0) {
-      std::printf("reduce %d %d %d %.3f %.6f %.6f\n", session.ranks(), w, h, double(pass.state_size()) * 8e-6,
+      std::printf("%s %d %d %d %.3f %.6f %.6f\n", raw ? "raw" : "reduce", session.ranks(), w, h, double(pass.state_size()) * 8e-6,
                   median(t), *std::min_element(t.begin(), t.end()));
       std::fflush(stdout);
     }

@@ -89,14 +89,16 @@ std::vector<pid_t> children(pid_t parent) {
 // The pid of the process that renders as MPI rank `rank` of the mpirun
 // `parent`, or -1: mpirun's child whose environment says
 // OMPI_COMM_WORLD_RANK=rank is the rank's supervisor (mpi/supervisor.h);
-// its child is the rank proper, which runs MPI and the render.
+// its child is the rank proper, which runs MPI and the render (without a
+// supervisor, the process itself).
 pid_t rank_pid(pid_t parent, int rank) {
   for (pid_t p : children(parent)) {
     std::ifstream env("/proc/" + std::to_string(p) + "/environ", std::ios::binary);
     const std::string vars((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
     if (vars.find(std::string("OMPI_COMM_WORLD_RANK=") + std::to_string(rank) + '\0') == std::string::npos) continue;
     const std::vector<pid_t> worker = children(p);
-    return worker.size() == 1 ? worker[0] : -1;
+    // Guard: an unsupervised rank (no child: it runs MPI itself) is its own renderer.
+    return worker.size() == 1 ? worker[0] : worker.empty() ? p : -1;
   }
   return -1;
 }
