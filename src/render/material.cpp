@@ -595,15 +595,15 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
     return;
   }
   if (e.info.custom) {
-    if (options_.sampling != MicrofacetSampling::VisibleNormals) {
+    if (options_.sampling != MicrofacetSampling::VisibleNormals) {  // the study's sampling knob
       Component c = e.custom_lobe;
       if (auto* ts = std::get_if<TorranceSparrow>(&c)) ts->sampling = options_.sampling;
       if (auto* rd = std::get_if<RoughDielectric>(&c)) rd->sampling = options_.sampling;
       out->add(c, Spectrum(1.0f), 1.0f);
-      out->finalize();
-      return;
+    } else {
+      out->add(e.custom_lobe, Spectrum(1.0f), 1.0f);
     }
-    out->add(e.custom_lobe, Spectrum(1.0f), 1.0f);
+    // The fitted materials' Lambert term, under every sampling strategy.
     if (!is_black(e.custom_diffuse)) out->add(Lambert{e.custom_diffuse}, Spectrum(1.0f), average(e.custom_diffuse));
     out->finalize();
     return;

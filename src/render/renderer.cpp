@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -147,159 +148,237 @@ uint64_t adaptive_targets(const Film& film, uint64_t budget, std::vector<uint32_
 
 }  // namespace
 
+namespace {
+
+scene::Camera pick_camera(const scene::Scene& scene, const geometry::Geometry& geometry, const RenderSettings& s) {
+  const float aspect = float(s.width) / float(s.height);
+  return s.camera >= 0           ? scene.cameras[size_t(s.camera)]
+         : !scene.cameras.empty() ? scene.cameras[0]
+                                  : scene::default_camera(geometry.bounds(), aspect);
+}
+
+// What every pass uses, built once before the first: the scene's shading
+// data, the camera, the trace context (with the scene analysis' depth
+// bound), the kernel specialised to the scene's effects, and the tiles.
+struct Prepared {
+  Textures textures;
+  Materials materials;
+  Lights lights;
+  scene::Camera cam;
+  CameraModel camera;
+  TraceContext ctx;
+  KernelParams kp;
+  TileKernel kernel = nullptr;
+  std::vector<TileJob> tiles;  // row-major
+
+  Prepared(const scene::Scene& scene, const geometry::Geometry& geometry, const RenderSettings& s, RenderResult* r)
+      : textures(scene),
+        materials(scene, textures, s.materials),
+        lights(scene, materials, geometry.bounds(), s.default_light),
+        cam(pick_camera(scene, geometry, s)),
+        camera(cam, s.width, s.height) {
+    r->default_light_used = lights.default_light_used();
+    r->camera_name = cam.name;
+    r->world_to_camera = camera.world_to_camera_exr();
+    r->world_to_ndc = camera.world_to_ndc_exr();
+    ctx.geometry = &geometry;
+    ctx.materials = &materials;
+    ctx.lights = &lights;
+    ctx.max_depth = s.integrator == IntegratorKind::Direct ? std::min(s.max_depth, 1) : s.max_depth;
+    ctx.rr_depth = s.rr_depth;
+    ctx.strategy = s.strategy;
+    ctx.clamp = s.clamp;
+    if (s.texture_filtering) {
+      const PixelCone cone = camera.pixel_cone();
+      ctx.cone_width0 = cone.width0;
+      ctx.cone_spread = cone.spread;
+    }
+    // The eye decides whether a convex body is seen from outside; an
+    // orthographic camera's rays start on a plane, so it is not passed.
+    const Vec3 eye(cam.camera_to_world[3]);
+    r->features = analyze_scene(scene, materials, lights, cam.type == scene::Camera::Type::Perspective ? &eye : nullptr);
+    ctx.alpha = r->features.alpha;
+    ctx.spectral = r->features.dispersion || s.spectral;
+    ctx.tangents = r->features.tangents;
+    // Spectral transport and the study's sampling strategies other than MIS
+    // are the general kernel's only.
+    const bool general_only = ctx.spectral || s.strategy != Strategy::Mis;
+    r->kernel = choose_kernel(s.integrator, r->features, general_only ? KernelMode::General : s.kernel);
+    if (s.kernel == KernelMode::Auto && r->features.max_useful_depth >= 0)
+      ctx.max_depth = std::min(ctx.max_depth, r->features.max_useful_depth);
+    r->max_depth = ctx.max_depth;
+    kp.ctx = &ctx;
+    kp.camera = &camera;
+    kp.filter = s.filter;
+    kp.seed = s.seed;
+    kp.kind = s.integrator;
+    kernel = kernel_for(r->kernel, s.sampler, s.integrator);
+    const int ts = s.tile_size;
+    for (int y = 0; y < s.height; y += ts)
+      for (int x = 0; x < s.width; x += ts)
+        tiles.push_back({x, y, std::min(x + ts, s.width), std::min(y + ts, s.height), 0, 0});
+  }
+  Prepared(const Prepared&) = delete;
+  Prepared& operator=(const Prepared&) = delete;
+};
+
+// Rank 0's decisions between passes (a render alone is its own rank 0):
+// when to stop, and how many samples per pixel the next pass takes.
+//
+// Pass sizes: 1, 1, 2, 4, ... samples per pixel, doubling while a pass takes
+// under 0.25 s and halving when one takes over 1 s (at least 1, at most 256),
+// so the stop flag and the progress callback are served a few times a
+// second; distributed, also long enough that the exchange costs at most 5 %
+// of a pass. Only the pass boundaries depend on timing: each pixel's samples
+// and their order of summation do not, so neither does the image.
+class PassScheduler {
+ public:
+  PassScheduler(const RenderSettings& s, PassExchange* exchange)
+      : s_(s),
+        timed_(s.time_budget > 0.0),
+        targeted_(s.target_error > 0.0),
+        distributed_(exchange != nullptr),
+        warmup_(s.adaptive ? std::min(kAdaptiveWarmup, s.spp) : s.spp),
+        cap_(uint64_t(s.spp) * uint64_t(s.width) * uint64_t(s.height)),
+        // Distributed: from a sample pair per rank (shares are whole pairs,
+        // so a smaller pass would leave ranks idle while one renders it all).
+        pass_spp_(exchange ? 2 * exchange->ranks() : 1) {}
+
+  bool wants_error() const { return timed_ || targeted_; }
+  bool uniform_pass(int done) const { return !s_.adaptive || done < warmup_; }
+  // Samples per pixel that fit before the deadline at the last pass's rate
+  // (1e9 without a deadline), as of the last plan().
+  double fits() const { return fits_; }
+  int target_cap() const { return target_cap_; }
+  uint64_t cap() const { return cap_; }
+
+  // A stop, or the next uniform pass's sample indices (s0 == s1 for an
+  // adaptive pass). done: samples per pixel so far; total: in all pixels.
+  PassOrder plan(int done, uint64_t total, const std::atomic<bool>* stop, double elapsed) {
+    PassOrder order;
+    fits_ = 1e9;
+    auto stop_with = [&](StopReason r) {
+      order.stop = true;
+      order.reason = int(r);
+    };
+    if (pending_) stop_with(*pending_);
+    else if (total >= cap_) stop_with(StopReason::Samples);
+    // The stop flag ends the render between passes; the first pass always
+    // completes, so an interrupted render still writes a whole image of at
+    // least one sample per pixel.
+    else if (stop && stop->load() && done > 0) stop_with(StopReason::Interrupted);
+    else if (timed_ && done >= 2) {
+      // Time budget: how many samples per pixel fit before the deadline at
+      // the measured rate; none: stop.
+      const double left = s_.time_budget - elapsed;
+      fits_ = seconds_per_spp_ > 0.0 ? left / seconds_per_spp_ : 1e9;
+      if (fits_ < 1.0) stop_with(StopReason::Time);
+    }
+    if (!order.stop && uniform_pass(done)) {
+      int n = std::min({s_.spp - done, pass_spp_, warmup_ - done, target_cap_});
+      // Plan the pass to end by the deadline, in whole batch pairs.
+      n = std::max(1, std::min(n, int(std::min(fits_, 1e9))));
+      if (n >= 2) n &= ~1;
+      const uint32_t offset = uint32_t(s_.sample_offset);  // sample index of the first sample
+      order.s0 = offset + uint32_t(done);
+      order.s1 = offset + uint32_t(done + n);
+    }
+    return order;
+  }
+
+  // After pass number `pass` (from 1) took dt seconds for spp_added samples
+  // per pixel, the exchange last_exchange seconds: the next pass's size,
+  // then the stopping rules on `upper` (the error bound, when wanted).
+  void after_pass(int pass, double dt, double spp_added, double last_exchange, int done, double elapsed,
+                  double upper) {
+    seconds_per_spp_ = dt / spp_added;
+    // Alone, at most 256 spp a pass (a stop is served within a second);
+    // distributed, as many as that 5 % takes.
+    const double lo = std::max(0.25, 20.0 * last_exchange), hi = std::max(1.0, 40.0 * last_exchange);
+    if (pass > 1 && dt < lo) pass_spp_ = std::min(pass_spp_ * 2, distributed_ ? 1 << 20 : 256);
+    else if (dt > hi) pass_spp_ = std::max(pass_spp_ / 2, 1);
+    if (targeted_ && done >= kMinTargetSamples) {
+      if (upper <= s_.target_error) {
+        pending_ = StopReason::TargetError;
+        return;
+      }
+      // Error ~ 1/sqrt(n): about n (u / (0.9 target))^2 samples bring the
+      // bound u to 0.9 x target; the next pass takes at most what is still
+      // missing (even).
+      const double need = double(done) * sqr(upper / (0.9 * s_.target_error));
+      const double missing = std::max(2.0, std::ceil(need) - double(done));
+      target_cap_ = std::max(2, int(std::min(missing + 1.0, 1e9)) & ~1);
+    }
+    if (timed_ && elapsed >= s_.time_budget && done >= 2) pending_ = StopReason::Time;
+  }
+
+ private:
+  const RenderSettings& s_;
+  const bool timed_, targeted_, distributed_;
+  const int warmup_;
+  const uint64_t cap_;
+  int pass_spp_;
+  int target_cap_ = 1 << 30;      // --target-error: samples per pixel still needed
+  double seconds_per_spp_ = 0.0;  // measured on the last pass
+  double fits_ = 1e9;
+  // A stop decided after a pass (target error reached, deadline passed),
+  // served at the start of the next one.
+  std::optional<StopReason> pending_;
+};
+
+}  // namespace
+
 RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometry, const RenderSettings& settings,
                     const ProgressCallback& progress, const std::atomic<bool>* stop) {
   validate(settings, scene);
   RenderResult result;
   const auto t_setup = Clock::now();
-
-  const Textures textures(scene);
-  const Materials materials(scene, textures, settings.materials);
-  const Lights lights(scene, materials, geometry.bounds(), settings.default_light);
-  result.default_light_used = lights.default_light_used();
-  const float aspect = float(settings.width) / float(settings.height);
-  const scene::Camera cam = settings.camera >= 0      ? scene.cameras[size_t(settings.camera)]
-                            : !scene.cameras.empty() ? scene.cameras[0]
-                                                     : scene::default_camera(geometry.bounds(), aspect);
-  result.camera_name = cam.name;
-  const CameraModel camera(cam, settings.width, settings.height);
-  result.world_to_camera = camera.world_to_camera_exr();
-  result.world_to_ndc = camera.world_to_ndc_exr();
-
-  TraceContext ctx;
-  ctx.geometry = &geometry;
-  ctx.materials = &materials;
-  ctx.lights = &lights;
-  ctx.max_depth = settings.integrator == IntegratorKind::Direct ? std::min(settings.max_depth, 1) : settings.max_depth;
-  ctx.rr_depth = settings.rr_depth;
-  ctx.strategy = settings.strategy;
-  ctx.clamp = settings.clamp;
-  if (settings.texture_filtering) {
-    const PixelCone cone = camera.pixel_cone();
-    ctx.cone_width0 = cone.width0;
-    ctx.cone_spread = cone.spread;
-  }
-  // The eye decides whether a convex body is seen from outside; an
-  // orthographic camera's rays start on a plane, so it is not passed.
-  const Vec3 eye(cam.camera_to_world[3]);
-  result.features = analyze_scene(scene, materials, lights,
-                                  cam.type == scene::Camera::Type::Perspective ? &eye : nullptr);
-  ctx.alpha = result.features.alpha;
-  ctx.spectral = result.features.dispersion || settings.spectral;
-  ctx.tangents = result.features.tangents;
-  // Spectral transport and the study's sampling strategies other than MIS
-  // are the general kernel's only.
-  const bool general_only = ctx.spectral || settings.strategy != Strategy::Mis;
-  result.kernel = choose_kernel(settings.integrator, result.features, general_only ? KernelMode::General : settings.kernel);
-  if (settings.kernel == KernelMode::Auto && result.features.max_useful_depth >= 0)
-    ctx.max_depth = std::min(ctx.max_depth, result.features.max_useful_depth);
-  result.max_depth = ctx.max_depth;
-
-  KernelParams kp;
-  kp.ctx = &ctx;
-  kp.camera = &camera;
-  kp.filter = settings.filter;
-  kp.seed = settings.seed;
-  kp.kind = settings.integrator;
-  const TileKernel kernel = kernel_for(result.kernel, settings.sampler, settings.integrator);
-
+  const Prepared prep(scene, geometry, settings, &result);
   const bool want_aovs = std::any_of(settings.aovs.begin(), settings.aovs.end(),
                                      [](Aov a) { return a != Aov::Variance; });
   Film film = settings.resume_film ? *settings.resume_film : Film(settings.width, settings.height, want_aovs);
   if (film.has_aovs() != want_aovs) throw InputError("render settings: the film to resume has other AOVs");
-
-  // Tiles, row-major.
-  std::vector<TileJob> tiles;
-  const int ts = settings.tile_size;
-  for (int y = 0; y < settings.height; y += ts)
-    for (int x = 0; x < settings.width; x += ts)
-      tiles.push_back({x, y, std::min(x + ts, settings.width), std::min(y + ts, settings.height), 0, 0});
   result.setup_seconds = seconds_since(t_setup);
-
-  // Pass schedule: 1, 1, 2, 4, ... samples per pixel, doubling while a pass
-  // takes under 0.25 s and halving when one takes over 1 s (at least 1, at
-  // most 256), so the stop flag and the progress callback are served a few
-  // times a second. Only the pass boundaries depend on timing: each pixel's
-  // samples and their order of summation do not, so neither does the image.
 
   tbb::task_arena arena(settings.threads > 0 ? settings.threads : tbb::task_arena::automatic);
   std::atomic<uint64_t> rays{0}, closest_rays{0};
-  const auto t_render = Clock::now();
-  const bool timed = settings.time_budget > 0.0, targeted = settings.target_error > 0.0;
-  const bool adaptive = settings.adaptive;
-  PassExchange* const exchange = settings.exchange;
-  // Rank 0 (or a render alone) decides the passes and holds the sums.
-  const bool root = !exchange || exchange->rank() == 0;
-  const uint64_t P = uint64_t(settings.width) * uint64_t(settings.height);
-  const uint64_t cap = uint64_t(settings.spp) * P;
-  const int warmup = adaptive ? std::min(kAdaptiveWarmup, settings.spp) : settings.spp;
-  const uint32_t offset = uint32_t(settings.sample_offset);  // sample index of the first sample
-  std::vector<uint32_t> pixel_end;  // adaptive passes: each pixel's sample count after the pass
-  // Samples per pixel (the average once adaptive); a resumed render starts
-  // after the samples its film holds (uniform passes only: validate()).
-  int done = settings.resume_film ? settings.resume_samples : 0;
-  uint64_t total = uint64_t(done) * P;  // samples taken, all pixels
-  int pass = 0;
-  // Distributed: from a sample pair per rank (shares are whole pairs, so a
-  // smaller pass would leave ranks idle while one renders it all).
-  int pass_spp = exchange ? 2 * exchange->ranks() : 1;
-  int target_cap = 1 << 30;         // --target-error: samples per pixel still needed
-  double seconds_per_spp = 0.0;     // measured on the last pass
-  double other_rays = 0.0;          // distributed: the other ranks' rays
-  double last_exchange = 0.0;       // distributed: seconds in reduce() on the last pass
-  // A stop decided after a pass (target error reached, deadline passed),
-  // served at the start of the next one.
-  std::optional<StopReason> pending;
-  Film pass_film = exchange ? Film(settings.width, settings.height, want_aovs) : Film();
-  result.stopped = StopReason::Samples;
+  // The samples [s0, s1) of every pixel (or, adaptive, each pixel's up to
+  // ends[pixel]) into `into`, tile by tile.
   auto run_pass = [&](Film& into, uint32_t s0, uint32_t s1, const uint32_t* ends) {
     arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, prep.tiles.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         PathStats stats;
         for (size_t i = r.begin(); i != r.end(); ++i) {
-          TileJob job = tiles[i];
+          TileJob job = prep.tiles[i];
           job.s0 = s0;
           job.s1 = s1;
           job.pixel_end = ends;
           job.stride = settings.width;
-          kernel(kp, job, into, stats);
+          prep.kernel(prep.kp, job, into, stats);
         }
         rays.fetch_add(stats.rays, std::memory_order_relaxed);
         closest_rays.fetch_add(stats.closest, std::memory_order_relaxed);
       });
     });
   };
+
+  const auto t_render = Clock::now();
+  PassExchange* const exchange = settings.exchange;
+  const bool root = !exchange || exchange->rank() == 0;  // rank 0 decides the passes and holds the sums
+  PassScheduler scheduler(settings, exchange);
+  const uint64_t P = uint64_t(settings.width) * uint64_t(settings.height);
+  std::vector<uint32_t> pixel_end;  // adaptive passes: each pixel's sample count after the pass
+  // Samples per pixel (the average once adaptive); a resumed render starts
+  // after the samples its film holds (uniform passes only: validate()).
+  int done = settings.resume_film ? settings.resume_samples : 0;
+  uint64_t total = uint64_t(done) * P;  // samples taken, all pixels
+  int pass = 0;
+  double other_rays = 0.0;     // distributed: the other ranks' rays
+  double last_exchange = 0.0;  // distributed: seconds in reduce() on the last pass
+  Film pass_film = exchange ? Film(settings.width, settings.height, want_aovs) : Film();
+  result.stopped = StopReason::Samples;
   for (;;) {
-    // Rank 0 plans the pass: a stop, or the uniform pass's sample indices.
-    PassOrder order;
-    double fits = 1e9;
-    auto stop_with = [&](StopReason r) {
-      order.stop = true;
-      order.reason = int(r);
-    };
-    if (root) {
-      if (pending) stop_with(*pending);
-      else if (total >= cap) stop_with(StopReason::Samples);
-      // The stop flag ends the render between passes; the first pass always
-      // completes, so an interrupted render still writes a whole image of at
-      // least one sample per pixel.
-      else if (stop && stop->load() && done > 0) stop_with(StopReason::Interrupted);
-      else if (timed && done >= 2) {
-        // Time budget: how many samples per pixel fit before the deadline at
-        // the measured rate; none: stop.
-        const double left = settings.time_budget - seconds_since(t_render);
-        fits = seconds_per_spp > 0.0 ? left / seconds_per_spp : 1e9;
-        if (fits < 1.0) stop_with(StopReason::Time);
-      }
-      if (!order.stop && (!adaptive || done < warmup)) {
-        int n = std::min({settings.spp - done, pass_spp, warmup - done, target_cap});
-        // Plan the pass to end by the deadline, in whole batch pairs.
-        n = std::max(1, std::min(n, int(std::min(fits, 1e9))));
-        if (n >= 2) n &= ~1;
-        order.s0 = offset + uint32_t(done);
-        order.s1 = offset + uint32_t(done + n);
-      }
-    }
+    PassOrder order = root ? scheduler.plan(done, total, stop, seconds_since(t_render)) : PassOrder{};
     uint32_t share0 = order.s0, share1 = order.s1;
     if (exchange) {
       const auto t_agree = Clock::now();
@@ -327,7 +406,7 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
       done += n;
       added = uint64_t(n) * P;
       total += added;
-    } else if (!adaptive || done < warmup) {
+    } else if (scheduler.uniform_pass(done)) {
       const int n = int(order.s1 - order.s0);
       run_pass(film, order.s0, order.s1, nullptr);
       done += n;
@@ -339,7 +418,8 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
       // depends only on the samples taken, not on timing (except under
       // --time), so the image depends only on the seed and the settings.
       double spp_pass = std::clamp(double(done) / 2.0, 8.0, 1024.0);
-      spp_pass = std::min({spp_pass, fits, double(target_cap), double(cap - total) / double(P)});
+      spp_pass = std::min({spp_pass, scheduler.fits(), double(scheduler.target_cap()),
+                           double(scheduler.cap() - total) / double(P)});
       const uint64_t budget = uint64_t(spp_pass * double(P));
       if (budget < 2) break;
       added = adaptive_targets(film, budget, &pixel_end);
@@ -351,17 +431,8 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
     ++pass;
     if (!root) continue;  // rank 0 alone measures, reports and decides
     const double dt = seconds_since(t_pass);
-    seconds_per_spp = dt / (double(added) / double(P));
-    // Distributed: passes also long enough that the exchange (the
-    // reduction of the pass films and the wait for the slowest rank) costs
-    // at most 5 % of a pass (docs/distributed.md).
-    // Alone, at most 256 spp a pass (a stop is served within a second);
-    // distributed, as many as that 5 % takes.
-    const double lo = std::max(0.25, 20.0 * last_exchange), hi = std::max(1.0, 40.0 * last_exchange);
-    if (pass > 1 && dt < lo) pass_spp = std::min(pass_spp * 2, exchange ? 1 << 20 : 256);
-    else if (dt > hi) pass_spp = std::max(pass_spp / 2, 1);
     double estimate = -1.0, upper = -1.0;
-    if (timed || targeted) {
+    if (scheduler.wants_error()) {
       const ErrorEstimate e = film.error_estimate(settings.sampler == SamplerKind::Sobol);
       estimate = e.relative_rmse;
       upper = e.upper_relative_rmse;
@@ -369,19 +440,7 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
     if (progress)
       progress({done, settings.spp, seconds_since(t_render), rays.load() + uint64_t(other_rays), estimate});
     if (settings.on_pass) settings.on_pass(film, done);
-    if (targeted && done >= kMinTargetSamples) {
-      if (upper <= settings.target_error) {
-        pending = StopReason::TargetError;
-        continue;
-      }
-      // Error ~ 1/sqrt(n): about n (u / (0.9 target))^2 samples bring the
-      // bound u to 0.9 x target; the next pass takes at most what is still
-      // missing (even).
-      const double need = double(done) * sqr(upper / (0.9 * settings.target_error));
-      const double missing = std::max(2.0, std::ceil(need) - double(done));
-      target_cap = std::max(2, int(std::min(missing + 1.0, 1e9)) & ~1);
-    }
-    if (timed && seconds_since(t_render) >= settings.time_budget && done >= 2) pending = StopReason::Time;
+    scheduler.after_pass(pass, dt, double(added) / double(P), last_exchange, done, seconds_since(t_render), upper);
   }
   // Every rank is still there before rank 0 writes anything.
   if (exchange) exchange->finish();
@@ -398,9 +457,38 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   result.relative_rmse = err.relative_rmse;
   result.qmc_factor = err.qmc_factor;
   result.upper_relative_rmse = err.upper_relative_rmse;
-  result.image = film_image(film, settings, ctx.spectral, err);
+  result.image = film_image(film, settings, prep.ctx.spectral, err);
   return result;
 }
+
+namespace {
+
+// Each AOV's EXR channels and its value at a pixel (variance: the variance
+// of the pixel's mean, QMC-corrected): the one map from an AOV to the film.
+struct AovLayout {
+  Aov aov;
+  int count;
+  std::array<const char*, 3> names;
+  DVec3 (*value)(const Film& film, int x, int y, const DVec3& variance);
+};
+constexpr AovLayout kAovLayouts[] = {
+    {Aov::Albedo, 3, {"albedo.R", "albedo.G", "albedo.B"},
+     [](const Film& f, int x, int y, const DVec3&) { return f.albedo(x, y); }},
+    {Aov::Normal, 3, {"normal.X", "normal.Y", "normal.Z"},
+     [](const Film& f, int x, int y, const DVec3&) { return f.normal(x, y); }},
+    {Aov::Depth, 1, {"depth.Z", nullptr, nullptr},
+     [](const Film& f, int x, int y, const DVec3&) { return DVec3(f.depth(x, y)); }},
+    {Aov::Variance, 3, {"variance.R", "variance.G", "variance.B"},
+     [](const Film&, int, int, const DVec3& v) { return v; }},
+};
+static_assert(std::size(kAovLayouts) == kAovNames.entries.size(), "every AOV has its layout");
+const AovLayout& aov_layout(Aov a) {
+  for (const AovLayout& l : kAovLayouts)
+    if (l.aov == a) return l;
+  return kAovLayouts[0];  // unreachable: the static_assert above
+}
+
+}  // namespace
 
 image::FloatImage film_image(const Film& film, const RenderSettings& settings, bool spectral, const ErrorEstimate& err) {
   image::FloatImage img;
@@ -408,14 +496,8 @@ image::FloatImage film_image(const Film& film, const RenderSettings& settings, b
   img.height = settings.height;
   img.channel_names = {"R", "G", "B"};
   for (Aov a : settings.aovs) {
-    switch (a) {
-      case Aov::Albedo: img.channel_names.insert(img.channel_names.end(), {"albedo.R", "albedo.G", "albedo.B"}); break;
-      case Aov::Normal: img.channel_names.insert(img.channel_names.end(), {"normal.X", "normal.Y", "normal.Z"}); break;
-      case Aov::Depth: img.channel_names.push_back("depth.Z"); break;
-      case Aov::Variance:
-        img.channel_names.insert(img.channel_names.end(), {"variance.R", "variance.G", "variance.B"});
-        break;
-    }
+    const AovLayout& l = aov_layout(a);
+    img.channel_names.insert(img.channel_names.end(), l.names.begin(), l.names.begin() + l.count);
   }
   if (settings.merge_channels)
     img.channel_names.insert(img.channel_names.end(), kMergeChannels.begin(), kMergeChannels.end());
@@ -431,22 +513,9 @@ image::FloatImage film_image(const Film& film, const RenderSettings& settings, b
       size_t c = 0;
       for (int k = 0; k < 3; ++k) px[c++] = fin(m[k]);
       for (Aov a : settings.aovs) {
-        switch (a) {
-          case Aov::Albedo: {
-            const DVec3 al = film.albedo(x, y);
-            for (int k = 0; k < 3; ++k) px[c++] = fin(al[k]);
-            break;
-          }
-          case Aov::Normal: {
-            const DVec3 n = film.normal(x, y);
-            for (int k = 0; k < 3; ++k) px[c++] = fin(n[k]);
-            break;
-          }
-          case Aov::Depth: px[c++] = fin(film.depth(x, y)); break;
-          case Aov::Variance:
-            for (int k = 0; k < 3; ++k) px[c++] = fin(v[k]);
-            break;
-        }
+        const AovLayout& l = aov_layout(a);
+        const DVec3 value = l.value(film, x, y, v);
+        for (int k = 0; k < l.count; ++k) px[c++] = fin(value[k]);
       }
       if (!settings.merge_channels) continue;
       // The merge channels (merge.h): the mean's remainder beyond the stored

@@ -465,6 +465,42 @@ TEST(Material, OdrazLobes) {
   expect_error(procedural::lobe_material("lambert", {{"albedo", {0.5f}}}), "albedo");
 }
 
+// A fitted material (a microfacet lobe plus its "diffuse" Lambert term, as
+// `odraz fit` writes it) is the same BSDF under both microfacet sampling
+// strategies (the study's knob): same components, same f, and the
+// sample-weight expectation of f cos / pdf (its albedo) agrees. Tolerance:
+// 2^16 samples of weights bounded by ~1.5 give a standard error below 3e-3
+// per estimate; 5 sigma of the difference of two is 0.02.
+TEST(Material, FittedDiffuseTermUnderEverySamplingStrategy) {
+  scene::Scene s;
+  s.source_path = "scene.gltf";
+  s.materials.push_back(procedural::lobe_material("torrance-sparrow", {{"alpha", {0.3f}}, {"diffuse", {0.4f}}}));
+  const Textures tex(s);
+  std::vector<double> albedo;
+  for (MicrofacetSampling sampling : {MicrofacetSampling::VisibleNormals, MicrofacetSampling::FullDistribution}) {
+    MaterialOptions opt;
+    opt.sampling = sampling;
+    const Materials mats(s, tex, opt);
+    Bsdf b;
+    mats.bsdf(no_hit(), point(0), Vec3(0, 0, 1), &b);
+    EXPECT_EQ(b.count(), 2) << "the diffuse term is kept";
+    const Vec3 wo = dir_theta(40.0f);
+    EXPECT_NEAR(b.eval(wo, dir_theta(20.0f, 2.0f)).r, 0.4f / kPi + std::visit([&](const auto& l) {
+      return l.eval(wo, dir_theta(20.0f, 2.0f)).r; }, make_lobe("torrance-sparrow", {{"alpha", parse_param_value("0.3")}})),
+                1e-5f);
+    Pcg32 rng(7);
+    double sum = 0.0;
+    const int n = 1 << 16;
+    for (int i = 0; i < n; ++i) {
+      const BsdfSample smp = b.sample(wo, rng.next_float(), rng.next_vec2());
+      if (smp.valid()) sum += double(smp.f.r) * std::abs(smp.wi.z) / smp.pdf;
+    }
+    albedo.push_back(sum / n);
+  }
+  EXPECT_NEAR(albedo[0], albedo[1], 0.02);
+  EXPECT_GT(albedo[1], 0.4 * 0.9) << "the Lambert term's albedo 0.4 is part of it";
+}
+
 // Every lobe of the registry (odraz/lobe_factory.h) renders when a scene
 // names it, with its defaults, and its BSDF is the library lobe's: f cos
 // agrees to float rounding (1e-5 relative) on a few direction pairs.
