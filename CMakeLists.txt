@@ -17,6 +17,12 @@ if(NOT DEFINED ODRAZ_WITH_MPI)
   find_package(MPI QUIET COMPONENTS CXX)
 endif()
 option(ODRAZ_WITH_MPI "Distributed rendering with MPI (mpirun -n N odraz render)" ${MPI_CXX_FOUND})
+# Decoders of compressed glTF data (src/scene/gltf_draco.cpp, gltf_meshopt.cpp,
+# gltf_webp.cpp), each from its Debian 12 package; ON by default, and a build
+# without one (OFF) refuses files that require its extension, saying so.
+option(ODRAZ_WITH_DRACO "KHR_draco_mesh_compression (libdraco-dev)" ON)
+option(ODRAZ_WITH_MESHOPT "EXT_meshopt_compression (libmeshoptimizer-dev)" ON)
+option(ODRAZ_WITH_WEBP "EXT_texture_webp (libwebp-dev)" ON)
 option(ODRAZ_FUZZ "Build only the libFuzzer target of the glTF loader (clang; see fuzz/README.md)" OFF)
 
 include(GNUInstallDirs)
@@ -54,6 +60,18 @@ if(ODRAZ_BUILD_RENDERER)
   find_package(Threads REQUIRED)
   if(ODRAZ_WITH_MPI)
     find_package(MPI REQUIRED COMPONENTS CXX)
+  endif()
+  # Debian ships CMake packages for Draco (draco::draco) and meshoptimizer
+  # (meshoptimizer::meshoptimizer), a pkg-config file for libwebp.
+  if(ODRAZ_WITH_DRACO)
+    find_package(draco REQUIRED)
+  endif()
+  if(ODRAZ_WITH_MESHOPT)
+    find_package(meshoptimizer REQUIRED)
+  endif()
+  if(ODRAZ_WITH_WEBP)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
   endif()
   # Debian's OpenImageIO target names /usr/include/opencv4 (an OpenCV it does
   # not need us to have): drop that path from the imported target.

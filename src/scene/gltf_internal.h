@@ -70,6 +70,35 @@ void check_index_view_stride(const LoadContext& ctx, const tinygltf::Accessor& a
 // Returns the scene mesh index for glTF mesh `mesh` (converting it once).
 int convert_mesh(LoadContext& ctx, int mesh);
 
+// ---- compressed data (gltf_compressed_json.cpp, gltf_meshopt.cpp, gltf_draco.cpp, gltf_webp.cpp)
+// Each is compiled only when its library is (ODRAZ_WITH_MESHOPT, _DRACO,
+// _WEBP in CMakeLists.txt); supported_required_extensions() lists those built.
+#if ODRAZ_WITH_MESHOPT || ODRAZ_WITH_DRACO
+// The glTF JSON `json` edited so that tinygltf accepts what it would refuse
+// in compressed files (gltf_compressed_json.cpp): meshopt placeholder buffers
+// (their indices added to *placeholders) and Draco indices accessors without
+// a buffer view. Returns the edited JSON, or empty when nothing was changed.
+std::string patch_compressed_json(const std::string& json, bool glb, std::vector<int>* placeholders);
+#endif
+#if ODRAZ_WITH_MESHOPT
+// Decodes every buffer view with EXT_meshopt_compression into a new buffer
+// the view then names; no other view may name a placeholder.
+void decode_meshopt(LoadContext& ctx, tinygltf::Model& m, const std::vector<int>& placeholders);
+#endif
+#if ODRAZ_WITH_DRACO
+// Decodes every primitive with KHR_draco_mesh_compression: its accessors
+// then name new buffer views over the decoded values and indices.
+void decode_draco(LoadContext& ctx, tinygltf::Model& m);
+#endif
+#if ODRAZ_WITH_WEBP
+// A WebP file (RIFF "WEBP" header)?
+bool is_webp(const unsigned char* b, size_t n);
+// The size its header declares; false when unreadable.
+bool webp_size(const unsigned char* b, size_t n, uint64_t* w, uint64_t* h);
+// Decoded to 8-bit RGBA, top row first; false when corrupt.
+bool decode_webp(const unsigned char* b, size_t n, int* w, int* h, std::vector<unsigned char>* rgba);
+#endif
+
 // ---- materials (gltf_materials.cpp) --------------------------------------------
 // Returns the scene material index for glTF material `material`.
 int convert_material(LoadContext& ctx, int material);

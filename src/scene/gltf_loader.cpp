@@ -146,6 +146,17 @@ const std::vector<std::string>& supported_required_extensions() {
       "EXT_mesh_gpu_instancing",     "KHR_mesh_quantization",           "KHR_materials_unlit",
       "KHR_materials_pbrSpecularGlossiness", "KHR_materials_variants",
       "KHR_materials_clearcoat",     "KHR_materials_sheen",             "KHR_materials_diffuse_transmission",
+  // The decoders of compressed data, where this build has their library
+  // (CMakeLists.txt: ODRAZ_WITH_DRACO, _MESHOPT, _WEBP).
+#if ODRAZ_WITH_DRACO
+      "KHR_draco_mesh_compression",
+#endif
+#if ODRAZ_WITH_MESHOPT
+      "EXT_meshopt_compression",
+#endif
+#if ODRAZ_WITH_WEBP
+      "EXT_texture_webp",
+#endif
   };
   return k;
 }
@@ -429,15 +440,20 @@ int json_depth(const unsigned char* p, size_t n) {
 // "is required by the file but": the decoders of compressed data are not
 // built in (re-export without the compression), others are just unsupported.
 std::string unsupported_advice(const std::string& e) {
+  // Built without their library (a CMake option OFF), these name it.
   if (e == "KHR_draco_mesh_compression")
-    return "odraz has no Draco decoder: re-export without mesh compression (Blender: glTF export, Data > "
-           "Compression off)";
+    return "this odraz was built without Draco (ODRAZ_WITH_DRACO, libdraco-dev): rebuild with it, or re-export "
+           "without mesh compression (Blender: glTF export, Data > Compression off)";
   if (e == "EXT_meshopt_compression")
-    return "odraz has no meshoptimizer decoder: re-export without it (e.g. gltfpack without -c)";
-  if (e == "KHR_texture_basisu")
-    return "odraz cannot decode KTX2/Basis Universal textures: re-export with PNG or JPEG textures";
+    return "this odraz was built without meshoptimizer (ODRAZ_WITH_MESHOPT, libmeshoptimizer-dev): rebuild with it, "
+           "or re-export without it (gltfpack without -c)";
   if (e == "EXT_texture_webp")
-    return "odraz cannot decode WebP textures: re-export with PNG or JPEG ones (e.g. `gltf-transform png IN OUT`)";
+    return "this odraz was built without libwebp (ODRAZ_WITH_WEBP, libwebp-dev): rebuild with it, or convert the "
+           "textures (`gltf-transform png IN OUT`)";
+  // Debian 12 packages no KTX2/Basis Universal transcoder.
+  if (e == "KHR_texture_basisu")
+    return "odraz cannot decode KTX2/Basis Universal textures (Debian packages no transcoder): convert them to PNG "
+           "(`gltf-transform png IN OUT`) or re-export with PNG/JPEG textures";
   return "odraz does not support it (`odraz info --extensions` lists those it does)";
 }
 
@@ -1047,6 +1063,40 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
                        " levels (glTF needs only a few)");
   }
 
+  // Compressed files tinygltf would refuse as they are (meshopt placeholder
+  // buffers, Draco indices without a buffer view): it is given edited JSON
+  // (a .glb rebuilt around it; the BIN chunk unchanged).
+  std::vector<int> placeholders;
+#if ODRAZ_WITH_MESHOPT || ODRAZ_WITH_DRACO
+  std::string patched_json;
+  std::vector<unsigned char> patched;
+  {
+    const std::string text(reinterpret_cast<const char*>(json), json_size);
+    patched_json = detail::patch_compressed_json(text, glb, &placeholders);
+    if (!patched_json.empty()) {
+      if (glb) {
+        while (patched_json.size() % 4) patched_json += ' ';
+        const detail::GlbLayout gl = detail::check_glb(tiny_bytes, tiny_size, magic_glb);
+        const size_t bin_chunk = gl.bin.data ? 8 + gl.bin.size : 0;
+        const uint32_t total = uint32_t(12 + 8 + patched_json.size() + bin_chunk);
+        const uint32_t jlen = uint32_t(patched_json.size());
+        patched.assign(tiny_bytes, tiny_bytes + 12);
+        std::memcpy(patched.data() + 8, &total, 4);
+        patched.resize(20);
+        std::memcpy(patched.data() + 12, &jlen, 4);
+        std::memcpy(patched.data() + 16, "JSON", 4);
+        patched.insert(patched.end(), patched_json.begin(), patched_json.end());
+        if (gl.bin.data) patched.insert(patched.end(), gl.bin.data - 8, gl.bin.data + gl.bin.size);
+        tiny_bytes = patched.data();
+        tiny_size = patched.size();
+      } else {
+        tiny_bytes = reinterpret_cast<const unsigned char*>(patched_json.data());
+        tiny_size = patched_json.size();
+      }
+    }
+  }
+#endif
+
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
@@ -1054,8 +1104,8 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn, tiny_bytes, static_cast<unsigned int>(tiny_size), base,
                                      tinygltf::REQUIRE_VERSION);
   } else {
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes),
-                                    static_cast<unsigned int>(nbytes), base, tinygltf::REQUIRE_VERSION);
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(tiny_bytes),
+                                    static_cast<unsigned int>(tiny_size), base, tinygltf::REQUIRE_VERSION);
   }
 
   Scene scene;
@@ -1101,6 +1151,15 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
       ctx.fail(element_name("image", int(i), model.images[i].name), "URI \"" + uri + "\": " + why);
   }
   if (!fst.violation.empty()) throw InputError(path + ": " + fst.violation);
+
+  // Compressed data decoded into plain buffers before anything reads them:
+  // meshopt first (it works on buffer views, Draco data could lie in one).
+#if ODRAZ_WITH_MESHOPT
+  detail::decode_meshopt(ctx, model, placeholders);
+#endif
+#if ODRAZ_WITH_DRACO
+  detail::decode_draco(ctx, model);
+#endif
 
   read_variants(ctx, model, opt.variant);
   for (const std::string& e : model.extensionsUsed)

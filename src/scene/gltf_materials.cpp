@@ -19,6 +19,13 @@ namespace {
 // exhausting memory.
 constexpr size_t kMaxTexels = size_t(8192) * 8192;
 
+// The image formats this build decodes, for messages.
+#if ODRAZ_WITH_WEBP
+constexpr const char* kImageFormats = "odraz reads PNG, JPEG, BMP, GIF, TGA and WebP";
+#else
+constexpr const char* kImageFormats = "odraz reads PNG, JPEG, BMP, GIF, TGA; WebP needs a build with libwebp";
+#endif
+
 uint32_t be32(const unsigned char* p) { return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | p[3]; }
 uint32_t le32(const unsigned char* p) { return uint32_t(p[3]) << 24 | uint32_t(p[2]) << 16 | uint32_t(p[1]) << 8 | p[0]; }
 
@@ -116,20 +123,36 @@ int convert_image(LoadContext& ctx, int index, const std::string& referrer) {
   // charged to the load's budget, before anything is decoded.
   const std::string too_large = " texels exceeds the limit of 8192 x 8192";
   uint64_t dw = 0, dh = 0;
-  if (declared_size(bytes, size, &dw, &dh)) {
+#if ODRAZ_WITH_WEBP
+  const bool webp = is_webp(bytes, size);
+  const bool declared = webp ? webp_size(bytes, size, &dw, &dh) : declared_size(bytes, size, &dw, &dh);
+#else
+  const bool declared = declared_size(bytes, size, &dw, &dh);
+#endif
+  if (declared) {
     if (dw > 8192 || dh > 8192 || dw * dh > kMaxTexels)
       ctx.fail(elem, "declares " + std::to_string(dw) + " x " + std::to_string(dh) + too_large);
     ctx.charge(size_t(dw * dh) * 4 * sizeof(float), elem);
   }
 
   // Decoded by tinygltf's stb_image (PNG, JPEG, BMP, GIF, TGA...), 8 or 16
-  // bits per channel, always expanded to RGBA.
+  // bits per channel, always expanded to RGBA; WebP by libwebp (gltf_webp.cpp).
   tinygltf::Image decoded;
   decoded.name = img.name;
-  std::string err, warn;
-  if (!tinygltf::LoadImageData(&decoded, index, &err, &warn, 0, 0, bytes, int(size), nullptr))
-    ctx.fail(elem, "cannot be decoded (stb_image reads PNG, JPEG, BMP, GIF, TGA; the data is corrupt or another "
-                   "format" + std::string(img.mimeType.empty() ? "" : ", mimeType " + img.mimeType) + ")");
+#if ODRAZ_WITH_WEBP
+  if (webp) {
+    if (!decode_webp(bytes, size, &decoded.width, &decoded.height, &decoded.image))
+      ctx.fail(elem, "cannot be decoded: the WebP data is corrupt or truncated");
+    decoded.component = 4;
+    decoded.bits = 8;
+  } else
+#endif
+  {
+    std::string err, warn;
+    if (!tinygltf::LoadImageData(&decoded, index, &err, &warn, 0, 0, bytes, int(size), nullptr))
+      ctx.fail(elem, "cannot be decoded (" + std::string(kImageFormats) + "; the data is corrupt or another format" +
+                         std::string(img.mimeType.empty() ? "" : ", mimeType " + img.mimeType) + ")");
+  }
   if (decoded.width <= 0 || decoded.height <= 0 || decoded.component != 4 ||
       (decoded.bits != 8 && decoded.bits != 16))
     ctx.fail(elem, "decoded to an unexpected layout");
@@ -173,6 +196,11 @@ Wrap to_wrap(int w) {
   }
 }
 
+const tinygltf::Value* find_ext(const tinygltf::ExtensionMap& m, const char* name) {
+  auto it = m.find(name);
+  return it == m.end() ? nullptr : &it->second;
+}
+
 // A texture reference from its parts (glTF's textureInfo, whether parsed by
 // tinygltf or found inside an extension as a JSON value).
 TextureRef make_texture(LoadContext& ctx, const std::string& mat_elem, const std::string& role, int texture,
@@ -214,9 +242,19 @@ TextureRef make_texture(LoadContext& ctx, const std::string& mat_elem, const std
   }
   ref.texcoord = texcoord;
 
-  if (t.source < 0) {
+  // EXT_texture_webp: {"source": image} replaces the core source (which,
+  // when present, is the PNG/JPEG fallback for viewers without WebP).
+  int source = t.source;
+#if ODRAZ_WITH_WEBP
+  if (const tinygltf::Value* webp = find_ext(t.extensions, "EXT_texture_webp")) {
+    if (!webp->IsObject() || !webp->Has("source") || !webp->Get("source").IsInt())
+      ctx.fail(element_name("texture", texture, t.name), "EXT_texture_webp needs \"source\": an image index");
+    source = webp->Get("source").GetNumberAsInt();
+  }
+#endif
+  if (source < 0) {
     ctx.warn(elem + ": " + element_name("texture", texture, t.name) +
-             " has no core image source (only an extension's, e.g. KTX2/WebP); the texture is ignored");
+             " has no image source odraz reads (only an extension's, e.g. KTX2); the texture is ignored");
     return TextureRef{};
   }
   if (t.sampler >= 0) {
@@ -241,13 +279,8 @@ TextureRef make_texture(LoadContext& ctx, const std::string& mat_elem, const std
       default: ref.min_filter = Filter::Linear, ref.mip_filter = MipFilter::Linear; break;  // and undefined (-1)
     }
   }
-  ref.image = convert_image(ctx, t.source, element_name("texture", texture, t.name));
+  ref.image = convert_image(ctx, source, element_name("texture", texture, t.name));
   return ref;
-}
-
-const tinygltf::Value* find_ext(const tinygltf::ExtensionMap& m, const char* name) {
-  auto it = m.find(name);
-  return it == m.end() ? nullptr : &it->second;
 }
 
 TextureRef texture_from_info(LoadContext& ctx, const std::string& mat_elem, const std::string& role,
