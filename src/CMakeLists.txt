@@ -32,7 +32,21 @@ foreach(_codec DRACO MESHOPT WEBP)
   endif()
 endforeach()
 if(ODRAZ_WITH_DRACO)
-  target_link_libraries(odraz_compression_libs INTERFACE draco::draco)
+  # The static archive: Debian's libdraco.so also exports its own copy of
+  # tinygltf and stb_image (Draco's glTF transcoder: another tinygltf, with
+  # other struct layouts), which took the place of libtinygltf's symbols at
+  # run time (a double free in the loader). From the archive only the
+  # codec's objects are linked, provided that nothing undefined is left for
+  # its tinygltf member to satisfy when the linker reaches it: libtinygltf
+  # (by path, as CMake would move the target after its dependents) and the
+  # libstb it needs come first. The test build.no_foreign_tinygltf checks
+  # that odraz defines no tinygltf symbol of its own.
+  find_library(ODRAZ_STB_LIBRARY NAMES stb libstb.so.0 REQUIRED)  # libstb0, a dependency of libtinygltf2d
+  # (--no-as-needed: Debian's linker default --as-needed would otherwise not
+  # let libstb resolve what libtinygltf needs.)
+  target_link_libraries(odraz_compression_libs INTERFACE "$<TARGET_LINKER_FILE:TinyGLTF::TinyGLTF>"
+                        "-Wl,--push-state,--no-as-needed" ${ODRAZ_STB_LIBRARY} "-Wl,--pop-state"
+                        draco::draco_static)
 endif()
 if(ODRAZ_WITH_MESHOPT)
   target_link_libraries(odraz_compression_libs INTERFACE meshoptimizer::meshoptimizer)

@@ -59,6 +59,18 @@ if(ODRAZ_BUILD_RENDERER)
       target_compile_definitions(mpi_test_mpi_render PRIVATE ODRAZ_MPIEXEC="${MPIEXEC_EXECUTABLE}")
     endif()
   endif()
+  # The compressed-glTF tests write their files with the libraries' encoders.
+  if(TARGET render_test_compressed)
+    target_link_libraries(render_test_compressed PRIVATE odraz_compression_libs)
+  endif()
+  # Draco's static archive carries a tinygltf of its own; the link order in
+  # src/CMakeLists.txt keeps it out. Were it linked, odraz would define
+  # tinygltf symbols itself (and use them in place of libtinygltf's).
+  if(ODRAZ_WITH_DRACO)
+    add_test(NAME build.no_foreign_tinygltf
+             COMMAND sh -c "! nm -C \"$1\" | grep -E ' T (tinygltf::|stbi_)'" sh $<TARGET_FILE:odraz>)
+    set_tests_properties(build.no_foreign_tinygltf PROPERTIES LABELS cli)
+  endif()
   if(TARGET cli_test_exrdiff)
     add_dependencies(cli_test_exrdiff exrdiff)
   endif()

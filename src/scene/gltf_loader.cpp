@@ -452,8 +452,8 @@ std::string unsupported_advice(const std::string& e) {
            "textures (`gltf-transform png IN OUT`)";
   // Debian 12 packages no KTX2/Basis Universal transcoder.
   if (e == "KHR_texture_basisu")
-    return "odraz cannot decode KTX2/Basis Universal textures (Debian packages no transcoder): convert them to PNG "
-           "(`gltf-transform png IN OUT`) or re-export with PNG/JPEG textures";
+    return "odraz cannot decode KTX2/Basis Universal textures (Debian has no transcoder): re-export with PNG/JPEG "
+           "ones, or unpack them with `basisu -unpack FILE.ktx2`";
   return "odraz does not support it (`odraz info --extensions` lists those it does)";
 }
 

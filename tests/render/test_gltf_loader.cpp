@@ -792,14 +792,14 @@ TEST_F(LoaderTest, MissingAndUndecodableTextures) {
 
 TEST_F(LoaderTest, UnsupportedRequiredExtension) {
   Doc d = quad_doc();
-  d.extensions_used = {"KHR_draco_mesh_compression"};
-  d.extensions_required = {"KHR_draco_mesh_compression"};
-  EXPECT_NAMES(error_of(d), "bad.gltf", "extension \"KHR_draco_mesh_compression\" is required");
+  d.extensions_used = {"KHR_texture_basisu"};
+  d.extensions_required = {"KHR_texture_basisu"};
+  EXPECT_NAMES(error_of(d), "bad.gltf", "extension \"KHR_texture_basisu\" is required");
   // Not required: loads, with a warning.
   d.extensions_required.clear();
   const Scene sc = load(d);
   ASSERT_EQ(sc.warnings.size(), 1u);
-  EXPECT_NE(sc.warnings[0].find("KHR_draco_mesh_compression"), std::string::npos);
+  EXPECT_NE(sc.warnings[0].find("KHR_texture_basisu"), std::string::npos);
   // Our own extensions are optional by design.
   d.extensions_used = {"ODRAZ_materials_bsdf"};
   d.extensions_required = {"ODRAZ_materials_bsdf"};

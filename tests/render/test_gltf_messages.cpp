@@ -121,11 +121,15 @@ TEST_F(Messages, UnknownChunkAfterTheJsonIsIgnored) {
 }
 
 TEST_F(Messages, RequiredExtensionsNameTheExtensionAndTheWayOut) {
-  const std::string draco = refusal(
-      "d.gltf", "{" + kAsset + R"(,"extensionsUsed":["KHR_draco_mesh_compression"],)"
-                               R"("extensionsRequired":["KHR_draco_mesh_compression"]})");
-  EXPECT_HAS(draco, "extensionsRequired: extension \"KHR_draco_mesh_compression\" is required by the file, but odraz "
-                    "has no Draco decoder: re-export without mesh compression");
+  // Debian packages no Basis Universal transcoder: the refusal says what to
+  // do, in one line.
+  const std::string basisu = refusal(
+      "d.gltf", "{" + kAsset + R"(,"extensionsUsed":["KHR_texture_basisu"],)"
+                               R"("extensionsRequired":["KHR_texture_basisu"]})");
+  EXPECT_HAS(basisu, "extensionsRequired: extension \"KHR_texture_basisu\" is required by the file, but odraz "
+                     "cannot decode KTX2/Basis Universal textures");
+  EXPECT_HAS(basisu, "`basisu -unpack FILE.ktx2`");
+  EXPECT_EQ(basisu.find('\n'), std::string::npos) << basisu;
   const std::string other =
       refusal("o.gltf", "{" + kAsset + R"(,"extensionsUsed":["X_y"],"extensionsRequired":["X_y"]})");
   EXPECT_HAS(other, "odraz does not support it (`odraz info --extensions` lists those it does)");
