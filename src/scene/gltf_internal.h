@@ -97,6 +97,9 @@ bool is_webp(const unsigned char* b, size_t n);
 bool webp_size(const unsigned char* b, size_t n, uint64_t* w, uint64_t* h);
 // Decoded to 8-bit RGBA, top row first; false when corrupt.
 bool decode_webp(const unsigned char* b, size_t n, int* w, int* h, std::vector<unsigned char>* rgba);
+// The bytes of a "data:image/webp;base64," URI (tinygltf 2.7 leaves those
+// undecoded); false for another URI or bad base64.
+bool webp_data_uri(const std::string& uri, std::vector<unsigned char>* out);
 #endif
 
 // ---- materials (gltf_materials.cpp) --------------------------------------------

@@ -21,8 +21,10 @@ constexpr size_t kMaxTexels = size_t(8192) * 8192;
 
 // The image formats this build decodes, for messages.
 #if ODRAZ_WITH_WEBP
+constexpr bool kHaveWebp = true;
 constexpr const char* kImageFormats = "odraz reads PNG, JPEG, BMP, GIF, TGA and WebP";
 #else
+constexpr bool kHaveWebp = false;
 constexpr const char* kImageFormats = "odraz reads PNG, JPEG, BMP, GIF, TGA; WebP needs a build with libwebp";
 #endif
 
@@ -103,6 +105,7 @@ int convert_image(LoadContext& ctx, int index, const std::string& referrer) {
   // read from a checked buffer view otherwise.
   const unsigned char* bytes = nullptr;
   size_t size = 0;
+  std::vector<unsigned char> data_uri_bytes;  // a data:image/webp URI, decoded here
   if (img.as_is) {
     bytes = img.image.data();
     size = img.image.size();
@@ -110,8 +113,14 @@ int convert_image(LoadContext& ctx, int index, const std::string& referrer) {
     const ByteRange r = buffer_view_bytes(ctx, img.bufferView, elem);
     bytes = r.data;
     size = r.size;
+#if ODRAZ_WITH_WEBP
+  } else if (webp_data_uri(img.uri, &data_uri_bytes)) {
+    bytes = data_uri_bytes.data();
+    size = data_uri_bytes.size();
+#endif
   } else if (img.uri.rfind("data:", 0) == 0) {
-    ctx.fail(elem, "a data: URI odraz cannot decode (base64 PNG, JPEG, BMP or GIF only)");
+    ctx.fail(elem, std::string("a data: URI odraz cannot decode (base64 PNG, JPEG, BMP or GIF") +
+                       (kHaveWebp ? ", or WebP" : "") + " only)");
   } else if (!img.uri.empty()) {
     if (ctx.base_dir.empty()) ctx.fail(elem, "URI \"" + img.uri + "\": " + kNoBaseFolder);
     ctx.fail(elem, "the file is missing or unreadable (looked for it beside the glTF file, in " + ctx.base_dir + ")");

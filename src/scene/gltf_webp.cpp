@@ -5,6 +5,8 @@
 // Compiled only with ODRAZ_WITH_WEBP (its library found; CMakeLists.txt).
 #if ODRAZ_WITH_WEBP
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include <webp/decode.h>
 
@@ -32,6 +34,37 @@ bool decode_webp(const unsigned char* b, size_t n, int* w, int* h, std::vector<u
   rgba->assign(p, p + size_t(*w) * size_t(*h) * 4);
   WebPFree(p);
   return true;
+}
+
+bool webp_data_uri(const std::string& uri, std::vector<unsigned char>* out) {
+  // RFC 2397 data: URI, base64 (RFC 4648 alphabet, '=' padding).
+  static const std::string head = "data:image/webp;base64,";
+  if (uri.compare(0, head.size(), head) != 0) return false;
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  out->clear();
+  uint32_t acc = 0;
+  int bits = 0;
+  size_t i = head.size();
+  for (; i < uri.size() && uri[i] != '='; ++i) {
+    const int v = value(uri[i]);
+    if (v < 0) return false;
+    acc = (acc << 6) | uint32_t(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out->push_back(static_cast<unsigned char>((acc >> bits) & 0xFF));
+    }
+  }
+  for (; i < uri.size(); ++i)
+    if (uri[i] != '=') return false;
+  return !out->empty();
 }
 
 }  // namespace odraz::scene::detail

@@ -683,6 +683,57 @@ TEST(WebP, LossyTexturesDecodeCloseToTheOriginal) {
   EXPECT_LT(err, 2.0 * 32.0 / 255.0 / 3.0 / 3.0);
 }
 
+// The same image as a data:image/webp URI (which tinygltf leaves to the
+// loader) and from a buffer view with mimeType image/webp.
+TEST(WebP, DataUrisAndBufferViewsDecodeToo) {
+  TempDir dir;
+  const Body b = make_body();
+  const std::vector<uint8_t> t = texels(3);
+  const std::string w = webp_lossless(t, 3);
+  write(dir, "t.png", gltf_test::png(8, 8, 3, t));
+  const scene::Scene png = scene::load_gltf(write(dir, "png.gltf", textured_gltf(b, {"t.png"}, 0, -1, false)));
+  std::string uri = textured_gltf(b, {"t.webp"}, -1, 0, true);
+  uri.replace(uri.find("\"uri\":\"t.webp\""), 14, "\"uri\":\"data:image/webp;base64," + gltf_test::base64(w) + "\"");
+  const scene::Scene from_uri = scene::load_gltf(write(dir, "uri.gltf", uri));
+  ASSERT_EQ(from_uri.images.size(), 1u);
+  EXPECT_EQ(from_uri.images[0].texels, png.images[0].texels);
+  // Buffer view: the Doc's own buffer, by hand.
+  Doc d;
+  const int view = d.view(w);
+  const int pos = d.floats(b.positions, "VEC3"), uv = d.floats(b.uvs, "VEC2");
+  d.add(d.images, "{\"bufferView\":" + std::to_string(view) + ",\"mimeType\":\"image/webp\"}");
+  d.add(d.textures, R"({"extensions":{"EXT_texture_webp":{"source":0}}})");
+  d.add(d.materials, R"({"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}})");
+  finish(d, "{\"attributes\":{\"POSITION\":" + std::to_string(pos) + ",\"TEXCOORD_0\":" + std::to_string(uv) +
+                "},\"material\":0}");
+  d.extensions_used = d.extensions_required = {"EXT_texture_webp"};
+  const scene::Scene from_view = scene::load_gltf(write(dir, "view.glb", d.glb()));
+  ASSERT_EQ(from_view.images.size(), 1u);
+  EXPECT_EQ(from_view.images[0].texels, png.images[0].texels);
+}
+
+// On a texture a material uses, a broken extension object is refused
+// naming the texture (on an unused one it is never read:
+// docs/robustness.md).
+TEST(WebP, ABrokenSourceOfAUsedTextureIsRefusedNamingIt) {
+  TempDir dir;
+  const Body b = make_body();
+  write(dir, "t.webp", webp_lossless(texels(3), 3));
+  for (const char* ext : {R"("EXT_texture_webp":{})", R"("EXT_texture_webp":{"source":7})"}) {
+    std::string text = textured_gltf(b, {"t.webp"}, -1, 0, true);
+    text.replace(text.find(R"("EXT_texture_webp":{"source":0})"), 31, ext);
+    try {
+      scene::load_gltf(write(dir, "b.gltf", text));
+      ADD_FAILURE() << ext << " loaded";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("texture 0"), std::string::npos) << m;
+      EXPECT_TRUE(m.find("needs \"source\"") != std::string::npos || m.find("image 7 does not exist") != std::string::npos)
+          << m;
+    }
+  }
+}
+
 TEST(WebP, CorruptDataIsRefusedNamingTheImage) {
   TempDir dir;
   const Body b = make_body();
