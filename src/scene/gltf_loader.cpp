@@ -348,7 +348,12 @@ std::string tidy_tinygltf_message(const std::string& raw) {
   static const std::regex not_found(R"(File not found : (.*))");
   static const std::regex image_uri(R"(Failed to decode 'uri' for image\[(\d+)\] name = \[.*\])");
   static const std::regex mismatch(R"(File size mismatch : (.*), requestedBytes (\d+), but got (\d+))");
+  static const std::regex image_view(R"re(image\[(\d+)\] bufferView "(\d+)" not found in the scene\.?)re");
+  static const std::regex both(R"(Only one of `bufferView` or `uri` should be defined, but both are defined for image\[(\d+)\].*)");
+  static const std::regex indices_view(R"(accessor\[(\d+)\] invalid bufferView)");
+  static const std::regex indices_oob(R"(primitive indices accessor out of bounds)");
   std::string out;
+  std::vector<std::string> seen;
   std::istringstream in(shorten_data_uris(raw));
   for (std::string line; std::getline(in, line);) {
     if (line.size() > 400) line = line.substr(0, 400) + "...";
@@ -360,8 +365,17 @@ std::string tidy_tinygltf_message(const std::string& raw) {
                               "image/jpeg, image/bmp, image/gif)");
     line = std::regex_replace(line, not_found, "buffer file \"$1\" not found beside the glTF file");
     line = std::regex_replace(line, mismatch, "buffer file $1 holds $3 bytes but the buffer declares byteLength $2");
+    line = std::regex_replace(line, image_view, "image $1: buffer view $2 does not exist");
+    line = std::regex_replace(line, both, "image $1: it has both a \"uri\" and a \"bufferView\" (glTF allows one of them)");
+    line = std::regex_replace(line, indices_view,
+                              "accessor $1 (the indices of a primitive): it has no buffer view, or one that does not "
+                              "exist (indices must be stored in one)");
+    line = std::regex_replace(line, indices_oob, "a primitive's indices accessor does not exist");
     while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
     if (line.empty()) continue;
+    // Each sentence once: tinygltf may report one problem in several places.
+    if (std::find(seen.begin(), seen.end(), line) != seen.end()) continue;
+    seen.push_back(line);
     if (!out.empty()) out += "; ";
     out += line;
   }

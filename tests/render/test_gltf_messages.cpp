@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 #include <set>
 #include <string>
@@ -30,12 +31,17 @@ struct Messages : ::testing::Test {
       EXPECT_EQ(m.rfind(dir.file(name) + ": ", 0), 0u) << "does not start with the file: " << m;
       EXPECT_EQ(m.find('\n'), std::string::npos) << "more than one line: " << m;
       EXPECT_LT(m.size(), dir.file(name).size() + 240) << "too long: " << m;
-      // No clause twice ("a: b; a: b").
+      // No clause twice ("a: b; a: b"), compared after the file's name and
+      // a "not a valid glTF ...: " lead (else the first clause, carrying
+      // them, would never equal its repetition).
+      std::string cause = m.substr(std::min(m.size(), dir.file(name).size() + 2));
+      for (const char* lead : {"not a valid glTF file: ", "not a valid glTF binary (.glb): "})
+        if (cause.rfind(lead, 0) == 0) cause = cause.substr(std::string(lead).size());
       std::set<std::string> seen;
       size_t start = 0;
-      for (size_t i = 0; i <= m.size(); ++i)
-        if (i == m.size() || m.compare(i, 2, "; ") == 0) {
-          EXPECT_TRUE(seen.insert(m.substr(start, i - start)).second) << "repeated: " << m;
+      for (size_t i = 0; i <= cause.size(); ++i)
+        if (i == cause.size() || cause.compare(i, 2, "; ") == 0) {
+          EXPECT_TRUE(seen.insert(cause.substr(start, i - start)).second) << "repeated: " << m;
           start = i + 2;
         }
       for (const char* terse : {"unknown error", "Invalid glTF binary", "JSON string too short", "json.exception"})
