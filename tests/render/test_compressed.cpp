@@ -372,6 +372,30 @@ struct MeshoptOptions {
   bool glb = false;
 };
 
+// The Doc's output (.gltf JSON or .glb) with a second buffer `fb` (JSON)
+// spliced in after its own.
+std::string with_second_buffer(std::string out, const std::string& fb, bool glb) {
+  const std::string key = "\"buffers\":[";
+  size_t at = out.find(key);
+  at = out.find("}]", at);
+  out.insert(at + 1, "," + fb);
+  if (glb) {
+    // Re-pad the JSON chunk and fix the lengths (12-byte header, 8-byte chunk header).
+    uint32_t jlen;
+    std::memcpy(&jlen, out.data() + 12, 4);
+    const size_t grown = fb.size() + 1;
+    std::string js = out.substr(20, jlen + grown);
+    while (!js.empty() && js.back() == ' ') js.pop_back();
+    while (js.size() % 4) js += ' ';
+    const std::string rest = out.substr(20 + jlen + grown);
+    const uint32_t nj = uint32_t(js.size()), total = uint32_t(20 + js.size() + rest.size());
+    out = out.substr(0, 20) + js + rest;
+    std::memcpy(out.data() + 8, &total, 4);
+    std::memcpy(out.data() + 12, &nj, 4);
+  }
+  return out;
+}
+
 // The body with every buffer view compressed (buffer 0: compressed data;
 // buffer 1: the fallback). Without fallback data the extension is required.
 std::string meshopt_gltf(const Body& b, const MeshoptOptions& o) {
@@ -450,26 +474,7 @@ std::string meshopt_gltf(const Body& b, const MeshoptOptions& o) {
   if (o.fallback_data) fb += ",\"uri\":\"data:application/octet-stream;base64," + gltf_test::base64(fallback) + "\"";
   else fb += ",\"extensions\":{\"EXT_meshopt_compression\":{\"fallback\":true}}";
   fb += "}";
-  std::string out = o.glb ? d.glb() : d.json();
-  const std::string key = "\"buffers\":[";
-  size_t at = out.find(key);
-  at = out.find("}]", at);
-  out.insert(at + 1, "," + fb);
-  if (o.glb) {
-    // Re-pad the JSON chunk and fix the lengths (12-byte header, 8-byte chunk header).
-    uint32_t jlen;
-    std::memcpy(&jlen, out.data() + 12, 4);
-    const size_t grown = fb.size() + 1;
-    std::string js = out.substr(20, jlen + grown);
-    while (!js.empty() && js.back() == ' ') js.pop_back();
-    while (js.size() % 4) js += ' ';
-    const std::string rest = out.substr(20 + jlen + grown);
-    const uint32_t nj = uint32_t(js.size()), total = uint32_t(20 + js.size() + rest.size());
-    out = out.substr(0, 20) + js + rest;
-    std::memcpy(out.data() + 8, &total, 4);
-    std::memcpy(out.data() + 12, &nj, 4);
-  }
-  return out;
+  return with_second_buffer(o.glb ? d.glb() : d.json(), fb, o.glb);
 }
 
 // Lossless meshopt (no filters): the decoded buffers equal the uncompressed
@@ -543,6 +548,72 @@ TEST(Meshopt, FiltersDecodeWithinTheirPrecision) {
   std::cout << "[ meshopt filters ] position relative error " << pos_err << ", normal error " << nrm_err << "\n";
   EXPECT_GT(nrm_err, 0.0f);  // the filter did quantise (the test would pass on raw data too otherwise)
   EXPECT_EQ(pixels_differing(render(plain), render(sc)), 0);
+}
+
+// QUATERNION: EXT_mesh_gpu_instancing rotations stored as normalised SHORT
+// x4 through meshopt_encodeFilterQuat (16 bits), against the same
+// rotations as floats: each instance matrix within 1e-3 per element (the
+// filter keeps three components on a grid of step sqrt(2) / (2^15 - 1) =
+// 4.3e-5 and rebuilds the fourth, then rounds to SHORT, 3e-5; a rotation
+// matrix element is quadratic in q, so its error is at most ~4 x 7e-5 =
+// 3e-4); q and -q are the same rotation, so matrices are compared.
+TEST(Meshopt, QuaternionFilterRotationsOfInstances) {
+  TempDir dir;
+  std::mt19937 rng(9);
+  std::normal_distribution<float> g;
+  const size_t n = 6;
+  std::vector<float> q(4 * n);
+  for (size_t i = 0; i < n; ++i) {
+    float l = 0.0f;
+    for (int k = 0; k < 4; ++k) l += (q[4 * i + size_t(k)] = g(rng)) * q[4 * i + size_t(k)];
+    for (int k = 0; k < 4; ++k) q[4 * i + size_t(k)] /= std::sqrt(l);
+  }
+  std::vector<float> t;
+  for (size_t i = 0; i < n; ++i) t.insert(t.end(), {float(i) * 3.0f, 0.0f, 0.0f});
+  auto scene_with = [&](bool compressed) {
+    Doc d;
+    const int pos = d.floats({-1, -1, 0, 1, -1, 0, -1, 1, 0}, "VEC3");
+    d.add(d.meshes, "{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) + "}}]}");
+    const int tr = d.floats(t, "VEC3");
+    int rot = -1;
+    std::string fb;
+    if (compressed) {
+      std::vector<unsigned char> enc(n * 8);
+      meshopt_encodeFilterQuat(enc.data(), n, 8, 16, q.data());
+      const std::string c = encode_vertices(enc.data(), n, 8);
+      while (d.bin.size() % 4) d.bin += '\0';
+      const size_t off = d.bin.size();
+      d.bin += c;
+      const int v = d.add(d.buffer_views,
+                          "{\"buffer\":1,\"byteLength\":" + std::to_string(n * 8) +
+                              ",\"byteStride\":8,\"extensions\":{\"EXT_meshopt_compression\":{\"buffer\":0,\"byteOffset\":" +
+                              std::to_string(off) + ",\"byteLength\":" + std::to_string(c.size()) +
+                              ",\"byteStride\":8,\"count\":" + std::to_string(n) +
+                              ",\"mode\":\"ATTRIBUTES\",\"filter\":\"QUATERNION\"}}}");
+      rot = d.accessor(v, gltf_test::kShort, n, "VEC4", 0, true);
+      fb = "{\"byteLength\":" + std::to_string(n * 8) + "}";
+      d.extensions_used = d.extensions_required = {"EXT_mesh_gpu_instancing", "EXT_meshopt_compression",
+                                                   "KHR_mesh_quantization"};
+    } else {
+      rot = d.floats(q, "VEC4");
+      d.extensions_used = {"EXT_mesh_gpu_instancing"};
+    }
+    d.add(d.nodes, "{\"mesh\":0,\"extensions\":{\"EXT_mesh_gpu_instancing\":{\"attributes\":{\"TRANSLATION\":" +
+                       std::to_string(tr) + ",\"ROTATION\":" + std::to_string(rot) + "}}}}");
+    const std::string text = compressed ? with_second_buffer(d.json(), fb, false) : d.json();
+    return scene::load_gltf(write(dir, compressed ? "q.gltf" : "p.gltf", text));
+  };
+  const scene::Scene a = scene_with(false), b = scene_with(true);
+  ASSERT_EQ(a.instances.size(), n);
+  ASSERT_EQ(b.instances.size(), n);
+  float err = 0.0f;
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        err = std::max(err, std::abs(a.instances[i].object_to_world[c][r] - b.instances[i].object_to_world[c][r]));
+  std::cout << "[ meshopt quaternion ] largest matrix element error " << err << "\n";
+  EXPECT_LE(err, 1e-3f);
+  EXPECT_GT(err, 0.0f);  // the filter did quantise
 }
 
 // The specification's validity rules and broken streams, named.
