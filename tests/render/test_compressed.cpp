@@ -833,6 +833,38 @@ TEST(Compressed, TheSupportedListNamesTheDecodersBuilt) {
   EXPECT_FALSE(has("KHR_texture_basisu"));
 }
 
+// A file requiring each extension loads when the decoder is built, and is
+// refused naming the CMake option and the package otherwise (a build with
+// ODRAZ_WITH_*=OFF runs the second branch).
+TEST(Compressed, RequiredDecodersAreAcceptedOrRefusedNamingTheOption) {
+  TempDir dir;
+  const struct {
+    const char* ext;
+    bool built;
+    const char* option;
+  } cases[] = {{"KHR_draco_mesh_compression", bool(ODRAZ_WITH_DRACO), "ODRAZ_WITH_DRACO, libdraco-dev"},
+               {"EXT_meshopt_compression", bool(ODRAZ_WITH_MESHOPT), "ODRAZ_WITH_MESHOPT, libmeshoptimizer-dev"},
+               {"EXT_texture_webp", bool(ODRAZ_WITH_WEBP), "ODRAZ_WITH_WEBP, libwebp-dev"}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.ext);
+    Doc d;
+    d.triangle_mesh({-1, -1, 0, 1, -1, 0, -1, 1, 0});
+    d.add(d.nodes, "{\"mesh\":0}");
+    d.extensions_used = d.extensions_required = {c.ext};
+    const std::string f = write(dir, "r.gltf", d.json());
+    if (c.built) {
+      EXPECT_EQ(scene::load_gltf(f).meshes.size(), 1u);
+    } else {
+      try {
+        scene::load_gltf(f);
+        ADD_FAILURE() << "loaded";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(c.option), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 // The Khronos Box in its glTF-Draco variant (positions quantised by its
 // exporter: its accessor bounds are 0.50049 for a box of half-size 0.5)
 // against the uncompressed glTF variant: the same 12 triangles, each vertex
