@@ -21,6 +21,40 @@ target_link_libraries(odraz_common INTERFACE odraz::bsdf)
 file(GLOB _scene CONFIGURE_DEPENDS scene/*.cpp)
 add_library(odraz_scene STATIC ${_scene})
 target_link_libraries(odraz_scene PUBLIC odraz_common PRIVATE TinyGLTF::TinyGLTF odraz_warnings)
+# The decoders of compressed data (each file compiles to nothing without its
+# ODRAZ_WITH_* = 1; undefined, as in the fuzz build, counts as 0); odraz_compression_libs is also what the tests' encoders link.
+add_library(odraz_compression_libs INTERFACE)
+foreach(_codec DRACO MESHOPT WEBP)
+  if(ODRAZ_WITH_${_codec})
+    target_compile_definitions(odraz_compression_libs INTERFACE ODRAZ_WITH_${_codec}=1)
+  else()
+    target_compile_definitions(odraz_compression_libs INTERFACE ODRAZ_WITH_${_codec}=0)
+  endif()
+endforeach()
+if(ODRAZ_WITH_DRACO)
+  # The static archive: Debian's libdraco.so also exports its own copy of
+  # tinygltf and stb_image (Draco's glTF transcoder: another tinygltf, with
+  # other struct layouts), which took the place of libtinygltf's symbols at
+  # run time (a double free in the loader). From the archive only the
+  # codec's objects are linked, provided that nothing undefined is left for
+  # its tinygltf member to satisfy when the linker reaches it: libtinygltf
+  # (by path, as CMake would move the target after its dependents) and the
+  # libstb it needs come first. The test build.no_foreign_tinygltf checks
+  # that odraz defines no tinygltf symbol of its own.
+  find_library(ODRAZ_STB_LIBRARY NAMES stb libstb.so.0 REQUIRED)  # libstb0, a dependency of libtinygltf2d
+  # (--no-as-needed: Debian's linker default --as-needed would otherwise not
+  # let libstb resolve what libtinygltf needs.)
+  target_link_libraries(odraz_compression_libs INTERFACE "$<TARGET_LINKER_FILE:TinyGLTF::TinyGLTF>"
+                        "-Wl,--push-state,--no-as-needed" ${ODRAZ_STB_LIBRARY} "-Wl,--pop-state"
+                        draco::draco_static)
+endif()
+if(ODRAZ_WITH_MESHOPT)
+  target_link_libraries(odraz_compression_libs INTERFACE meshoptimizer::meshoptimizer)
+endif()
+if(ODRAZ_WITH_WEBP)
+  target_link_libraries(odraz_compression_libs INTERFACE PkgConfig::WEBP)
+endif()
+target_link_libraries(odraz_scene PRIVATE odraz_compression_libs)
 
 file(GLOB _geometry CONFIGURE_DEPENDS geometry/*.cpp)
 add_library(odraz_geometry STATIC ${_geometry})

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 #include <set>
 #include <string>
@@ -30,12 +31,17 @@ struct Messages : ::testing::Test {
       EXPECT_EQ(m.rfind(dir.file(name) + ": ", 0), 0u) << "does not start with the file: " << m;
       EXPECT_EQ(m.find('\n'), std::string::npos) << "more than one line: " << m;
       EXPECT_LT(m.size(), dir.file(name).size() + 240) << "too long: " << m;
-      // No clause twice ("a: b; a: b").
+      // No clause twice ("a: b; a: b"), compared after the file's name and
+      // a "not a valid glTF ...: " lead (else the first clause, carrying
+      // them, would never equal its repetition).
+      std::string cause = m.substr(std::min(m.size(), dir.file(name).size() + 2));
+      for (const char* lead : {"not a valid glTF file: ", "not a valid glTF binary (.glb): "})
+        if (cause.rfind(lead, 0) == 0) cause = cause.substr(std::string(lead).size());
       std::set<std::string> seen;
       size_t start = 0;
-      for (size_t i = 0; i <= m.size(); ++i)
-        if (i == m.size() || m.compare(i, 2, "; ") == 0) {
-          EXPECT_TRUE(seen.insert(m.substr(start, i - start)).second) << "repeated: " << m;
+      for (size_t i = 0; i <= cause.size(); ++i)
+        if (i == cause.size() || cause.compare(i, 2, "; ") == 0) {
+          EXPECT_TRUE(seen.insert(cause.substr(start, i - start)).second) << "repeated: " << m;
           start = i + 2;
         }
       for (const char* terse : {"unknown error", "Invalid glTF binary", "JSON string too short", "json.exception"})
@@ -121,11 +127,15 @@ TEST_F(Messages, UnknownChunkAfterTheJsonIsIgnored) {
 }
 
 TEST_F(Messages, RequiredExtensionsNameTheExtensionAndTheWayOut) {
-  const std::string draco = refusal(
-      "d.gltf", "{" + kAsset + R"(,"extensionsUsed":["KHR_draco_mesh_compression"],)"
-                               R"("extensionsRequired":["KHR_draco_mesh_compression"]})");
-  EXPECT_HAS(draco, "extensionsRequired: extension \"KHR_draco_mesh_compression\" is required by the file, but odraz "
-                    "has no Draco decoder: re-export without mesh compression");
+  // Debian packages no Basis Universal transcoder: the refusal says what to
+  // do, in one line.
+  const std::string basisu = refusal(
+      "d.gltf", "{" + kAsset + R"(,"extensionsUsed":["KHR_texture_basisu"],)"
+                               R"("extensionsRequired":["KHR_texture_basisu"]})");
+  EXPECT_HAS(basisu, "extensionsRequired: extension \"KHR_texture_basisu\" is required by the file, but odraz "
+                     "cannot decode KTX2/Basis Universal textures");
+  EXPECT_HAS(basisu, "`basisu -unpack FILE.ktx2`");
+  EXPECT_EQ(basisu.find('\n'), std::string::npos) << basisu;
   const std::string other =
       refusal("o.gltf", "{" + kAsset + R"(,"extensionsUsed":["X_y"],"extensionsRequired":["X_y"]})");
   EXPECT_HAS(other, "odraz does not support it (`odraz info --extensions` lists those it does)");
