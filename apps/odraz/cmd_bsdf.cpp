@@ -75,6 +75,23 @@ std::string parameters_text(const L& l) {
     add("rho_r", spectrum_text(l.rho_r));
     add("rho_t", spectrum_text(l.rho_t));
     add("transmission", number_text(l.transmission));
+  } else if constexpr (std::is_same_v<L, Iridescent>) {
+    p.push_back(distribution_text(l.distribution));
+    add("masking", to_string(l.masking));
+    add("sampling", to_string(l.sampling));
+    add("thickness", number_text(l.film.thickness_nm));
+    add("film_eta", number_text(l.film.eta_film));
+    switch (l.film.base) {
+      case ThinFilm::Base::Dielectric: add("base", "dielectric"); add("eta", number_text(l.film.eta_base)); break;
+      case ThinFilm::Base::Conductor:
+        add("base", "conductor");
+        add("n", spectrum_text(l.film.n));
+        add("k", spectrum_text(l.film.k));
+        break;
+      case ThinFilm::Base::F0: add("base", "f0"); add("f0", spectrum_text(l.film.f0)); break;
+    }
+    add("weight", number_text(l.weight));
+    add("tint", spectrum_text(l.tint));
   } else {
     if constexpr (requires { { l.rho } -> std::same_as<const Spectrum&>; }) add("rho", spectrum_text(l.rho));
     if constexpr (requires { { l.rho_d } -> std::same_as<const Spectrum&>; }) add("rho_d", spectrum_text(l.rho_d));

@@ -14,6 +14,7 @@
 #include "odraz/lobes/conductor.h"
 #include "odraz/lobes/dielectric.h"
 #include "odraz/lobes/diffuse_transmission.h"
+#include "odraz/lobes/iridescent.h"
 #include "odraz/lobes/lafortune.h"
 #include "odraz/lobes/lambert.h"
 #include "odraz/lobes/layered.h"
@@ -40,12 +41,12 @@ using SheenOverLambert = Layered<Sheen, Lambert>;
 
 using AnyLobe = std::variant<Lambert, Mirror, Dielectric, Conductor, Phong, ModifiedPhong, TorranceSparrow, Ward,
                              Lafortune, RoughDielectric, CoatedDiffuse, ClearcoatOverLambert, SheenOverLambert,
-                             DiffuseTransmission>;
+                             DiffuseTransmission, Iridescent>;
 
 inline std::vector<std::string> lobe_names() {
   return {"lambert", "mirror", "dielectric", "conductor", "phong", "modified-phong",
           "torrance-sparrow", "ward", "lafortune", "rough-dielectric", "coated-diffuse",
-          "clearcoat", "sheen", "diffuse-transmission"};
+          "clearcoat", "sheen", "diffuse-transmission", "iridescent"};
 }
 
 inline std::string describe_flags(BsdfFlags f) {
@@ -294,6 +295,33 @@ inline AnyLobe make_lobe(std::string_view name, const ParamReader::Map& params) 
     d.rho_t = detail::albedo_param(p, "rho_t", d.rho_t);
     d.transmission = p.number("transmission", d.transmission, 0.0f, 1.0f);
     out = d;
+  } else if (n == "iridescent") {
+    Iridescent ir;
+    ir.distribution = detail::distribution_param(p, 0.25f);
+    ir.masking = detail::masking_param(p, true);
+    ir.sampling = detail::sampling_param(p);
+    const float thickness = p.number("thickness", 400.0f, 0.0f, 1e5f);
+    const float film_eta = p.number("film_eta", 1.3f, 1e-3f, 1e3f);
+    // The base under the film; the plain Fresnel w mixes with is the bare base's.
+    const std::string base = p.text("base", "dielectric");
+    if (base == "dielectric") {
+      const float eta = p.number("eta", 1.5f, 1e-3f, 1e3f);
+      ir.film = ThinFilm::dielectric(thickness, film_eta, eta);
+      ir.plain = Fresnel::dielectric(eta);
+    } else if (base == "conductor") {
+      const ConductorIor ior = detail::conductor_ior(p, "gold");
+      ir.film = ThinFilm::conductor(thickness, film_eta, ior.n, ior.k);
+      ir.plain = Fresnel::conductor(ior.n, ior.k);
+    } else if (base == "f0") {
+      const Spectrum f0 = p.spectrum("f0", Spectrum(0.9f, 0.6f, 0.3f), 0.0f, 1.0f);
+      ir.film = ThinFilm::from_f0(thickness, film_eta, f0);
+      ir.plain = Fresnel::schlick(f0);
+    } else {
+      p.fail("base", "must be dielectric, conductor or f0, got '" + base + "'");
+    }
+    ir.weight = p.number("weight", 1.0f, 0.0f, 1.0f);
+    ir.tint = p.spectrum("tint", Spectrum(1.0f), 0.0f, 1.0f);
+    out = ir;
   } else {
     std::string known;
     for (const auto& k : lobe_names()) known += (known.empty() ? "" : ", ") + k;
@@ -331,7 +359,11 @@ inline std::string lobe_help() {
       "  sheen             Charlie sheen of color (1), roughness (0.5) over lambert rho (0.5),\n"
       "                    albedo-scaled (KHR_materials_sheen)\n"
       "  diffuse-transmission  rho_r (0.5) reflected x (1 - t), rho_t (1) transmitted x t,\n"
-      "                    transmission t (0.5) (KHR_materials_diffuse_transmission)\n";
+      "                    transmission t (0.5) (KHR_materials_diffuse_transmission)\n"
+      "  iridescent        torrance-sparrow (alpha, distribution, masking, sampling) with a thin-film\n"
+      "                    Fresnel: thickness (400 nm), film_eta (1.3) over base dielectric (eta 1.5)|\n"
+      "                    conductor (metal | n,k)|f0 (f0 0.9,0.6,0.3; Schlick), mixed by weight (1)\n"
+      "                    with the bare base's Fresnel; tint (KHR_materials_iridescence)\n";
 }
 
 }  // namespace odraz

@@ -63,7 +63,11 @@
 // evaluates its ior at the hero wavelength, and, as its refraction direction
 // depends on the wavelength, the companions are terminated there (their
 // radiance is dropped and the hero alone stands for the sample, weight x 3:
-// SampledWavelengths::to_rgb). The tile kernel converts the result to RGB
+// SampledWavelengths::to_rgb). An iridescent material (KHR_materials_
+// iridescence; spectral transport only with --spectral) evaluates its thin
+// film at the hero wavelength and terminates the companions in the same way;
+// in RGB transport the film's reflectance is integrated against the CIE
+// sensor instead (odraz/thin_film.h). The tile kernel converts the result to RGB
 // through the CIE sensor. Without F::has_dispersion none of it is compiled.
 #pragma once
 
@@ -418,9 +422,11 @@ Spectrum trace_path(const TraceContext& ctx, geometry::Ray ray, S& sampler, Path
     float lambda_nm = 0.0f;  // RGB transport: the materials' own ior
     if constexpr (F::has_dispersion) {
       if (wl) {
-        if (mats.info(sp.material).dispersive && !wl->secondary_terminated) {
-          // The refracted direction depends on the wavelength: follow the
-          // hero only (to_rgb weighs it by n).
+        const MaterialInfo& mi = mats.info(sp.material);
+        if ((mi.dispersive || mi.iridescent) && !wl->secondary_terminated) {
+          // The refracted direction depends on the wavelength (dispersion),
+          // or the thin film's Fresnel is evaluated at the hero wavelength
+          // alone (iridescence): follow the hero only (to_rgb weighs it by n).
           wl->terminate_secondary();
           L = Spectrum(L[0], 0.0f, 0.0f);
           beta = Spectrum(beta[0], 0.0f, 0.0f);

@@ -211,6 +211,7 @@ Lights::Lights(const scene::Scene& scene, const Materials& materials, const scen
         a.material = prim.material;
         a.two_sided = info.double_sided;
         a.textured = info.textured;
+        a.coated = info.coated_emission;
         if (!a.textured) a.radiance = materials.emission(prim.material, a.uv0);
         // Power = pi A L (per emitting side); zero-area triangles keep their
         // index (the map from hits stays contiguous) with zero power.

@@ -168,6 +168,7 @@ class Lights {
     int material = -1;
     bool two_sided = false;
     bool textured = false;        // the material has a texture (the emission may vary: uv needed)
+    bool coated = false;          // under a clear coat (MaterialInfo::coated_emission)
     Spectrum radiance{0.0f};      // the emission when not textured (constant over the triangle)
     Vec2 uv0[2], uv1[2], uv2[2];  // texture coordinates of the vertices, both sets
   };
@@ -201,13 +202,17 @@ class Lights {
     if (!(c > 0.0f)) return ls;
     // Texture coordinates and a lookup only for a textured emission (a
     // constant one was stored with the light).
+    Vec2 uv[2] = {Vec2(0.0f), Vec2(0.0f)};
     if (Textured && a.textured) {
-      Vec2 uv[2];
       for (int s = 0; s < 2; ++s) uv[s] = b0 * a.uv0[s] + b1 * a.uv1[s] + b2 * a.uv2[s];
       ls.radiance = materials_.emission(a.material, uv);
     } else {
       ls.radiance = a.radiance;
     }
+    // A clear coat dims the emission below it, by the emitted direction's
+    // cosine (Materials::coat_emission_factor; a coat texture makes the light
+    // textured, so uv is set whenever the factor reads it).
+    if (a.coated) ls.radiance *= materials_.coat_emission_factor(a.material, uv, c);
     ls.wi = wi;
     ls.distance = r;
     ls.pdf = r2 / (c * a.area);

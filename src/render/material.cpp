@@ -35,7 +35,8 @@ bool anisotropic(const Component& c) {
   return std::visit(
       [](const auto& l) {
         using L = std::decay_t<decltype(l)>;
-        if constexpr (std::is_same_v<L, TorranceSparrow> || std::is_same_v<L, RoughDielectric>) {
+        if constexpr (std::is_same_v<L, TorranceSparrow> || std::is_same_v<L, RoughDielectric> ||
+                      std::is_same_v<L, Iridescent>) {
           return l.distribution.alpha_x != l.distribution.alpha_y;
         } else if constexpr (std::is_same_v<L, Ward>) {
           return l.alpha_x != l.alpha_y;
@@ -283,6 +284,9 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
                     (e.diffuse_transmission &&
                      (m.diffuse_transmission_texture.valid() || m.diffuse_transmission_color_texture.valid()));
       in.needs_tangent = in.needs_tangent || (e.coat && m.clearcoat_normal_texture.valid());
+      e.iridescence = m.iridescence > 0.0f;
+      in.textured = in.textured || (e.iridescence && (m.iridescence_texture.valid() ||
+                                                      m.iridescence_thickness_texture.valid()));
       // A texture can only scale the coat's roughness down, to 0 (a delta).
       e.coat_smooth = e.coat && (m.clearcoat_roughness == 0.0f || m.clearcoat_roughness_texture.valid());
       in.has_delta = in.has_delta || e.coat_smooth;
@@ -384,6 +388,9 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
       // Exactly Lambert(base colour): no specular layer (metallic 0,
       // specular 0), no transmission, constant base colour, flat, opaque,
       // no layer above it.
+      e.iridescence = e.iridescence && specular_layer;
+      in.iridescent = e.iridescence;
+      in.coated_emission = in.emissive && e.coat;
       in.lambert = m.metallic == 0.0f && m.specular == 0.0f && !has_transmission && !m.base_color_texture.valid() &&
                    !m.normal_texture.valid() && !in.alpha_tested && !e.coat && !e.sheen && !e.diffuse_transmission;
       in.lambert_rho = clamp01(m.base_color);
@@ -494,7 +501,19 @@ Spectrum Materials::emitted(const geometry::SurfacePoint& sp, Vec3 wo) const {
   }
   // Unfiltered (level 0), as light sampling evaluates it at its points: MIS
   // weighs two estimates of the same emission.
-  return emission(sp.material, sp.uv);
+  const Spectrum le = emission(sp.material, sp.uv);
+  if (!e.info.coated_emission) return le;
+  return le * coat_emission_factor(sp.material, sp.uv, glm::dot(wo, sp.geometric_normal));
+}
+
+float Materials::coat_emission_factor(int material, const Vec2 uv[2], float cos_o) const {
+  const Entry& e = entry(material);
+  if (!e.info.coated_emission) return 1.0f;
+  float c = e.m.clearcoat;
+  if (e.m.clearcoat_texture.valid()) c *= textures_.lookup(e.m.clearcoat_texture, uv, false).r;
+  // The coat lobe's own Fresnel (exact, IOR 1.5; odraz/lobes/clearcoat.h).
+  const float f = fresnel_dielectric(std::abs(cos_o), Clearcoat{}.eta);
+  return std::clamp(1.0f - clamp01(c) * f, 0.0f, 1.0f);
 }
 
 glm::vec4 Materials::tangent(const geometry::Hit& hit, const geometry::SurfacePoint& sp, int uv_set) const {
@@ -696,7 +715,49 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   // times (1 - transmission) for solids, whose BTDF lobe reflects itself.
   const float s_layer = wd * specular * (volume ? 1.0f - transmission : 1.0f);
   const float tint = metallic + s_layer;
-  if (tint > 0.0f) {
+  // KHR_materials_iridescence: w = iridescenceFactor x texture R, film
+  // thickness d = mix(minimum, maximum, texture G) (maximum without one).
+  float irid = 0.0f, film_d = 0.0f;
+  if (e.iridescence) {
+    irid = m.iridescence;
+    if (m.iridescence_texture.valid()) irid *= textures_.lookup(m.iridescence_texture, sp, false).r;
+    irid = clamp01(irid);
+    film_d = m.iridescence_thickness_max;
+    if (m.iridescence_thickness_texture.valid()) {
+      const float g = clamp01(textures_.lookup(m.iridescence_thickness_texture, sp, false).g);
+      film_d = m.iridescence_thickness_min + g * (m.iridescence_thickness_max - m.iridescence_thickness_min);
+    }
+  }
+  // The dielectric's film Fresnel at wo (for the weight of the layer below).
+  Spectrum film_d_at_wo(0.0f);
+  if (irid > 0.0f && wd > 0.0f && specular > 0.0f) {
+    const ThinFilm film = ThinFilm::dielectric(film_d, m.iridescence_ior, ior);
+    film_d_at_wo = wavelength_nm > 0.0f ? Spectrum(film.reflectance(mu, wavelength_nm)) : film.reflectance_rgb(mu);
+  }
+  if (irid > 0.0f && tint > 0.0f) {
+    // Two lobes, as the extension's BRDF writes them: the metal's Fresnel
+    // mix(Schlick(base colour), F_film(base colour as F0), w) and the
+    // dielectric's mix(Schlick(F0d), F_film(ior), w), each GGX with the
+    // same alphas; film of index iridescenceIor and thickness d.
+    Iridescent ir;
+    ir.distribution = dist;
+    ir.sampling = options_.sampling;
+    ir.weight = irid;
+    ir.wavelength_nm = wavelength_nm > 0.0f ? wavelength_nm : 0.0f;
+    if (metallic > 0.0f) {
+      ir.film = ThinFilm::from_f0(film_d, m.iridescence_ior, base);
+      ir.plain = Fresnel::schlick(base);
+      ir.tint = Spectrum(metallic);
+      out->add(ir, Spectrum(1.0f), metallic * average(table->albedo(mu, alpha_eff, base, 1.0f)));
+    }
+    if (s_layer > 0.0f) {
+      ir.film = ThinFilm::dielectric(film_d, m.iridescence_ior, ior);
+      ir.plain = Fresnel::schlick(f0_dielectric);
+      if (options_.exact_fresnel && specular_color == Spectrum(1.0f)) ir.plain = Fresnel::dielectric(ior);
+      ir.tint = Spectrum(std::min(s_layer, 1.0f));
+      out->add(ir, Spectrum(1.0f), std::min(s_layer, 1.0f) * average(table->albedo(mu, alpha_eff, f0_dielectric, 1.0f)));
+    }
+  } else if (tint > 0.0f) {
     const Spectrum f0 = clamp01((metallic * base + s_layer * f0_dielectric) / tint);
     TorranceSparrow ts;
     ts.distribution = dist;
@@ -712,9 +773,15 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   if (wd > 0.0f) {
     // The layer under the dielectric's specular lobe, weighted by
     // 1 - E_spec(wo) of that lobe alone (specular x Schlick(F0d)).
-    const Spectrum under =
-        specular > 0.0f ? clamp01(Spectrum(1.0f) - specular * table->albedo(mu, alpha_eff, f0_dielectric, 1.0f))
-                        : Spectrum(1.0f);
+    // With iridescence, E_spec = (1 - w) E_Schlick + w E_1(wo) F_film(wo):
+    // the film's share approximated by its Fresnel at the view angle times
+    // the F = 1 albedo (exact when smooth; see docs/scene-format.md).
+    Spectrum e_under(0.0f);
+    if (specular > 0.0f) {
+      e_under = table->albedo(mu, alpha_eff, f0_dielectric, 1.0f);
+      if (irid > 0.0f) e_under = (1.0f - irid) * e_under + irid * table->e1(mu, alpha_eff) * film_d_at_wo;
+    }
+    const Spectrum under = specular > 0.0f ? clamp01(Spectrum(1.0f) - specular * e_under) : Spectrum(1.0f);
     const Spectrum w_diffuse = wd * (1.0f - transmission) * under;
     if (e.diffuse_transmission) {
       // KHR_materials_diffuse_transmission: the diffuse base becomes
@@ -794,6 +861,20 @@ std::string describe_lobes(const scene::Material& m) {
   } else {
     std::snprintf(buf, sizeof buf, "mix of base colour and %.3g by metallic %.3g)",
                   double(sqr((m.ior - 1.0f) / (m.ior + 1.0f))), double(m.metallic));
+    out += buf;
+  }
+  if (m.iridescence > 0.0f) {
+    // KHR_materials_iridescence on that Fresnel (Materials::bsdf).
+    if (m.iridescence_thickness_texture.valid())
+      std::snprintf(buf, sizeof buf, "%.4g-%.4g nm by texture", double(m.iridescence_thickness_min),
+                    double(m.iridescence_thickness_max));
+    else
+      std::snprintf(buf, sizeof buf, "%.4g nm", double(m.iridescence_thickness_max));
+    const std::string thickness = buf;
+    std::snprintf(buf, sizeof buf,
+                  " with a thin-film Fresnel (iridescent: film IOR %.3g, thickness %s) mixed in by %.3g%s",
+                  double(m.iridescence_ior), thickness.c_str(), double(m.iridescence),
+                  m.iridescence_texture.valid() ? " x texture" : "");
     out += buf;
   }
   const bool dt = m.diffuse_transmission > 0.0f;

@@ -55,6 +55,7 @@
 #include "odraz/lobes/conductor.h"
 #include "odraz/lobes/dielectric.h"
 #include "odraz/lobes/diffuse_transmission.h"
+#include "odraz/lobes/iridescent.h"
 #include "odraz/lobes/lafortune.h"
 #include "odraz/lobes/lambert.h"
 #include "odraz/lobes/layered.h"
@@ -193,7 +194,7 @@ static_assert(Lobe<CoatComponent>);
 using Component = std::variant<Lambert, TorranceSparrow, Mirror, Dielectric, Conductor, RoughDielectric,
                                TintedRoughDielectric, Phong, ModifiedPhong, Ward, Lafortune, PassThrough,
                                ThinRoughTransmission, Measured, CoatComponent, Sheen, DiffuseTransmission,
-                               ClearcoatOverLambert, SheenOverLambert>;
+                               ClearcoatOverLambert, SheenOverLambert, Iridescent>;
 
 // A BSDF in world space: up to kMaxLobes components with Spectrum weights,
 //   f(wo, wi) = sum_k w_k f_k(wo_local, wi_local),
@@ -307,6 +308,8 @@ struct MaterialInfo {
   bool alpha_tested = false;   // alphaMode MASK or BLEND: parts of the surface are see-through
   bool dispersive = false;     // KHR_materials_dispersion > 0 on a refracting solid: ior depends on the wavelength
   bool unlit = false;          // KHR_materials_unlit: no BSDF; emitted() gives the base colour (not an area light)
+  bool iridescent = false;     // KHR_materials_iridescence: thin-film Fresnel (spectral transport follows one wavelength there)
+  bool coated_emission = false;  // emissive under a KHR_materials_clearcoat: emission dimmed by 1 - c F_coat
   // Lobe types the material can produce (scene analysis, render/integrator.h).
   bool diffuse = false;             // a diffuse (Lambert-like) reflection lobe
   bool glossy = false;              // a non-delta, non-diffuse lobe (microfacet, Phong, Ward, ...)
@@ -424,7 +427,15 @@ class Materials {
   // from the front face only unless the material is double-sided.
   Spectrum emitted(const geometry::SurfacePoint& sp, Vec3 wo) const;
   // Emission regardless of side (light sampling applies the side itself).
+  // Not dimmed by a clear coat: see coat_emission_factor.
   Spectrum emission(int material, const Vec2 uv[2]) const;
+  // KHR_materials_clearcoat dims the emission below it (the extension's
+  // "Emission" section): L_e x (1 - c F_coat(cos_o)), c = clearcoatFactor x
+  // texture R, F_coat the coat's exact dielectric Fresnel (IOR 1.5), cos_o
+  // the cosine between the emitted direction and the geometric normal (the
+  // light sampler knows no other; a coat normal map is not taken into
+  // account here). 1 for a material without a coat. emitted() applies it.
+  float coat_emission_factor(int material, const Vec2 uv[2], float cos_o) const;
   // Average emission over the material's texture (light selection power).
   Spectrum mean_emission(int material) const;
 
@@ -467,6 +478,7 @@ class Materials {
     // glTF core layers (Materials::bsdf): a clear coat (coat_smooth: it may
     // be a delta somewhere), a sheen, a diffuse transmission.
     bool coat = false, coat_smooth = false, sheen = false, diffuse_transmission = false;
+    bool iridescence = false;  // KHR_materials_iridescence on a specular layer
   };
   const Entry& entry(int material) const;
   // The "measured" lobe of a material: its table loaded once per file.

@@ -146,6 +146,7 @@ const std::vector<std::string>& supported_required_extensions() {
       "EXT_mesh_gpu_instancing",     "KHR_mesh_quantization",           "KHR_materials_unlit",
       "KHR_materials_pbrSpecularGlossiness", "KHR_materials_variants",
       "KHR_materials_clearcoat",     "KHR_materials_sheen",             "KHR_materials_diffuse_transmission",
+      "KHR_materials_iridescence",
   };
   return k;
 }

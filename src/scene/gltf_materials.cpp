@@ -540,6 +540,15 @@ int convert_material(LoadContext& ctx, int index) {
       m.diffuse_transmission_color = rgb(rd.numbers(v, "diffuseTransmissionColorFactor", {1.0, 1.0, 1.0}, 3,
                                                     x + "diffuseTransmissionColorFactor", 0.0, 1.0));
       m.diffuse_transmission_color_texture = texture_from_value(ctx, elem, "diffuseTransmissionColorTexture", v);
+    } else if (name == "KHR_materials_iridescence") {
+      m.iridescence = float(rd.number(v, "iridescenceFactor", 0.0, x + "iridescenceFactor", 0.0, 1.0));
+      m.iridescence_texture = texture_from_value(ctx, elem, "iridescenceTexture", v);
+      m.iridescence_ior = float(rd.number(v, "iridescenceIor", 1.3, x + "iridescenceIor", 1.0, 1e3));
+      m.iridescence_thickness_min =
+          float(rd.number(v, "iridescenceThicknessMinimum", 100.0, x + "iridescenceThicknessMinimum", 0.0, 1e5));
+      m.iridescence_thickness_max =
+          float(rd.number(v, "iridescenceThicknessMaximum", 400.0, x + "iridescenceThicknessMaximum", 0.0, 1e5));
+      m.iridescence_thickness_texture = texture_from_value(ctx, elem, "iridescenceThicknessTexture", v);
     } else if (name == "KHR_materials_pbrSpecularGlossiness") {
       read_spec_gloss(ctx, elem, v, &m);
     } else if (name == "KHR_materials_unlit") {

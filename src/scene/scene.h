@@ -121,6 +121,14 @@ struct Material {
   TextureRef diffuse_transmission_texture;      // A
   Spectrum diffuse_transmission_color{1.0f};    // diffuseTransmissionColorFactor (linear)
   TextureRef diffuse_transmission_color_texture;  // RGB, sRGB
+  // KHR_materials_iridescence (a thin film on the material's Fresnel; 0 = none).
+  // Thickness: mix(minimum, maximum, texture G) nm, maximum without a texture.
+  float iridescence = 0.0f;                  // iridescenceFactor
+  TextureRef iridescence_texture;            // R (linear)
+  float iridescence_ior = 1.3f;              // iridescenceIor
+  float iridescence_thickness_min = 100.0f;  // iridescenceThicknessMinimum (nm)
+  float iridescence_thickness_max = 400.0f;  // iridescenceThicknessMaximum (nm)
+  TextureRef iridescence_thickness_texture;  // G (linear)
   // KHR_materials_unlit: no scattering; the surface shows its base colour
   // (x texture x COLOR_0) as emitted radiance.
   bool unlit = false;
