@@ -26,19 +26,23 @@
 // In RGB the reflectance is integrated against the sensor the spectral
 // renderer uses (odraz/spectral.h: the CIE 1931 matching functions, XYZ ->
 // linear Rec.709, equal-energy white):
-//   F_rgb = sum_j W_j R(lambda_j),  lambda_j = 360, 365, ..., 830 nm,
-//   W_j = K cmf(lambda_j) h_j / sum_k K cmf(lambda_k) h_k   (per channel),
-// trapezoidal weights h_j, normalised so that a flat R gives F_rgb = R in
-// every channel exactly (an RGB white is a flat spectrum). The sensor's
+//   F_rgb = sum_j W_j R(lambda_j),  nu_j = 1 / lambda_j uniform on [1/830, 1/360] nm^-1,
+//   W_j = K cmf(lambda_j) lambda_j^2 h_j / sum_k K cmf(lambda_k) lambda_k^2 h_k   (per channel),
+// 95 nodes in wavenumber (lambda^2 = |d lambda / d nu|), trapezoidal weights
+// h_j, normalised so that a flat R gives F_rgb = R in every channel exactly
+// (an RGB white is a flat spectrum). In wavenumber the film's phase delta
+// is linear, so it advances by the same 4 pi n2 d cos theta_2 dnu between
+// nodes (one complex product per node instead of a cosine and a sine):
+// 0.11 rad for d = 400 nm, n2 = 1.3, below 1 rad (fringes resolved) up to
+// d ~ 3.5 um at normal incidence; thicker films average towards their
+// incoherent sum. The sensor's
 // negative lobes can push a saturated film colour outside [0, 1] (the
 // colour lies outside the Rec.709 gamut): Khronos' reference clamps it at 0;
 // here a channel x below x0 = 1e-3 becomes x0 exp(x / x0 - 1) (equal to x
 // with equal slope at x0, positive, flattening out below: a hard clamp would
 // leave values crossing 0 with a finite slope, whose relative error under
 // the rounding of the directions is unbounded), and a channel above 1 is
-// clamped to 1 (a Fresnel term above 1 would break energy conservation). The 5 nm step resolves the spectral fringes of
-// films up to ~2 um thick at normal incidence (round-trip phase changing
-// by < 1 rad per step); thicker films average towards their incoherent sum.
+// clamped to 1 (a Fresnel term above 1 would break energy conservation).
 // RGB base colours and indices become spectra by the renderer's RGB ->
 // spectrum upsampling (rgb_to_spectrum).
 //
@@ -71,58 +75,141 @@ namespace detail {
 inline double thin_film_index(double n) { return std::isfinite(n) && n > 0.0 ? n : 1.0; }
 }  // namespace detail
 
+// The film at one incidence angle: the interface coefficients, which do not
+// depend on the wavelength when no index does; R(lambda) then costs one
+// complex exponential and two complex divisions.
+class ThinFilmStack {
+ public:
+  using C = std::complex<double>;
+  // Guards: see the header comment.
+  ThinFilmStack(double cos_i, double d_nm, double n1, double n2, C n3) {
+    const double c = std::clamp(std::abs(std::isfinite(cos_i) ? cos_i : 1.0), 0.0, 1.0);
+    grazing_ = c < 1e-7;
+    if (grazing_) return;
+    n1 = detail::thin_film_index(n1);
+    n2 = detail::thin_film_index(n2);
+    const double n3r = std::isfinite(n3.real()) ? std::clamp(n3.real(), 1e-4, 1e4) : 1.0;
+    const double n3i = std::isfinite(n3.imag()) ? std::clamp(n3.imag(), 0.0, 1e4) : 0.0;
+    n3 = C(n3r, n3i);
+    d_ = std::isfinite(d_nm) && d_nm > 0.0 ? d_nm : 0.0;
+    const double s2 = n1 * n1 * (1.0 - c * c);  // (n1 sin theta_1)^2, conserved across the layers
+    // q_j = sqrt(n_j^2 - s2), Im q_j >= 0 (the principal root: n^2 - s2 has
+    // Im >= 0 for k >= 0).
+    const C n1c(n1), n2c(n2);
+    const C q1(n1 * c);
+    q2_ = std::sqrt(C(n2 * n2 - s2, 0.0));
+    const C q3 = std::sqrt(n3 * n3 - s2);
+    rs12_ = div(q1 - q2_, q1 + q2_);
+    rp12_ = div(n2c * n2c * q1 - n1c * n1c * q2_, n2c * n2c * q1 + n1c * n1c * q2_);
+    n1_ = n1;
+    n2_ = n2;
+    q1_ = q1;
+    set_base(n3, q3);
+  }
+
+  // The same film over another base (the film's coefficients and phase kept).
+  ThinFilmStack with_base(C n3) const {
+    ThinFilmStack s = *this;
+    if (grazing_) return s;
+    n3 = C(std::isfinite(n3.real()) ? std::clamp(n3.real(), 1e-4, 1e4) : 1.0,
+           std::isfinite(n3.imag()) ? std::clamp(n3.imag(), 0.0, 1e4) : 0.0);
+    const double s2 = n1_ * n1_ - q1_.real() * q1_.real();
+    // A real index above n1 sin theta_1 has a real q3 (the usual case).
+    const double t = n3.real() * n3.real() - s2;
+    s.set_base(n3, n3.imag() == 0.0 && t >= 0.0 ? C(std::sqrt(t)) : std::sqrt(n3 * n3 - s2));
+    return s;
+  }
+
+  // a / b in real arithmetic (no guard: a zero b gives a non-finite R, which
+  // reflectance_at replaces).
+  static C div(C a, C b) {
+    const double d = b.real() * b.real() + b.imag() * b.imag();
+    return {(a.real() * b.real() + a.imag() * b.imag()) / d, (a.imag() * b.real() - a.real() * b.imag()) / d};
+  }
+  void set_base(C n3, C q3) {
+    const C n2c(n2_);
+    rs23_ = div(q2_ - q3, q2_ + q3);
+    rp23_ = div(n3 * n3 * q2_ - n2c * n2c * q3, n3 * n3 * q2_ + n2c * n2c * q3);
+    rs1223_ = rs12_ * rs23_;
+    rp1223_ = rp12_ * rp23_;
+    n3_ = n3;
+    q3_ = q3;
+  }
+
+  // The bare interface 1 -> 3 (the d = 0 limit): the fallback where the
+  // Airy quotient is 0/0 (q2 = 0 at the film's critical angle with d = 0).
+  double bare() const {
+    const C n1c(n1_);
+    const C rs = (q1_ - q3_) / (q1_ + q3_);
+    const C rp = (n3_ * n3_ * q1_ - n1c * n1c * q3_) / (n3_ * n3_ * q1_ + n1c * n1c * q3_);
+    const double r = 0.5 * (std::norm(rs) + std::norm(rp));
+    return std::isfinite(r) ? std::clamp(r, 0.0, 1.0) : 1.0;
+  }
+
+  // e^{i delta} at the wavenumber nu = 1 / lambda (1/nm): delta = 4 pi q2 d nu
+  // (|e^{i delta}| = e^{-Im delta} <= 1). Uniform steps in nu multiply it by
+  // a constant factor, phase(dnu).
+  C phase(double nu) const {
+    if (grazing_) return C(1.0);
+    const double k = 4.0 * M_PI * d_ * nu;
+    const double mag = q2_.imag() > 0.0 ? std::exp(-k * q2_.imag()) : 1.0;
+    return {mag * std::cos(k * q2_.real()), mag * std::sin(k * q2_.real())};
+  }
+
+  // R for a given e^{i delta} = p, as |r|^2 = |r12 + r23 p|^2 / |1 + r12 r23 p|^2
+  // in real arithmetic (std::complex's guarded division and product cost ten
+  // times more).
+  double reflectance_at(C p) const {
+    if (grazing_) return 1.0;
+    const double pr = p.real(), pi = p.imag();
+    auto r2 = [pr, pi](C a, C b, C ab) {
+      const double nr = a.real() + b.real() * pr - b.imag() * pi, ni = a.imag() + b.real() * pi + b.imag() * pr;
+      const double dr = 1.0 + ab.real() * pr - ab.imag() * pi, di = ab.real() * pi + ab.imag() * pr;
+      return (nr * nr + ni * ni) / (dr * dr + di * di);
+    };
+    const double r = 0.5 * (r2(rs12_, rs23_, rs1223_) + r2(rp12_, rp23_, rp1223_));
+    return std::isfinite(r) ? std::clamp(r, 0.0, 1.0) : bare();
+  }
+
+  // R(lambda).
+  double reflectance(double lambda_nm) const {
+    const double lambda = std::isfinite(lambda_nm) && lambda_nm > 1.0 ? lambda_nm : 550.0;
+    return reflectance_at(phase(1.0 / lambda));
+  }
+
+ private:
+  bool grazing_ = false;
+  double d_ = 0.0, n1_ = 1.0, n2_ = 1.0;
+  C q1_{1.0}, n3_{1.0}, q3_{1.0};
+  C q2_{1.0}, rs12_{0.0}, rs23_{0.0}, rp12_{0.0}, rp23_{0.0}, rs1223_{0.0}, rp1223_{0.0};
+};
+
 // R(lambda) of a film of index n2 and thickness d_nm (nanometres) between
 // the outside medium n1 and a base of complex index n3, at the incidence
 // cosine cos_i in the outside medium and the vacuum wavelength lambda_nm.
 inline double thin_film_reflectance(double cos_i, double lambda_nm, double d_nm, double n1, double n2,
                                     std::complex<double> n3) {
-  using C = std::complex<double>;
-  const double c = std::clamp(std::abs(std::isfinite(cos_i) ? cos_i : 1.0), 0.0, 1.0);
-  if (c < 1e-7) return 1.0;  // Guard: grazing incidence (see the header comment)
-  n1 = detail::thin_film_index(n1);
-  n2 = detail::thin_film_index(n2);
-  const double n3r = std::isfinite(n3.real()) ? std::clamp(n3.real(), 1e-4, 1e4) : 1.0;
-  const double n3i = std::isfinite(n3.imag()) ? std::clamp(n3.imag(), 0.0, 1e4) : 0.0;
-  n3 = C(n3r, n3i);
-  const double d = std::isfinite(d_nm) && d_nm > 0.0 ? d_nm : 0.0;
-  const double lambda = std::isfinite(lambda_nm) && lambda_nm > 1.0 ? lambda_nm : 550.0;
-  const double s2 = n1 * n1 * (1.0 - c * c);  // (n1 sin theta_1)^2, conserved across the layers
-  // q_j = sqrt(n_j^2 - s2) with Im q_j >= 0 (the principal root gives it:
-  // n^2 - s2 has Im >= 0 for k >= 0).
-  const C n1c(n1), n2c(n2);
-  const C q1(n1 * c);
-  const C q2 = std::sqrt(C(n2 * n2 - s2, 0.0) + C(0.0, 0.0));
-  const C q3 = std::sqrt(n3 * n3 - s2);
-  auto rs = [](C qi, C qj) { return (qi - qj) / (qi + qj); };
-  auto rp = [](C ni, C qi, C nj, C qj) { return (nj * nj * qi - ni * ni * qj) / (nj * nj * qi + ni * ni * qj); };
-  // e^{i delta}, delta = 4 pi q2 d / lambda: |e^{i delta}| = e^{-Im delta} <= 1.
-  const C phase = std::exp(C(0.0, 1.0) * (4.0 * M_PI * d / lambda) * q2);
-  auto airy = [&phase](C r12, C r23) { return (r12 + r23 * phase) / (C(1.0) + r12 * r23 * phase); };
-  // q2 = 0 (n2 sin = n1 sin exactly at the critical angle) makes r_12 = +-1
-  // and r_23 = -+1: the quotients below stay finite except at phase = 1,
-  // d = 0, handled by the fallback to the bare interface.
-  const C r_s = airy(rs(q1, q2), rs(q2, q3));
-  const C r_p = airy(rp(n1c, q1, n2c, q2), rp(n2c, q2, n3, q3));
-  double r = 0.5 * (std::norm(r_s) + std::norm(r_p));
-  if (!std::isfinite(r)) {
-    // Guard: the bare interface 1 -> 3 (the d = 0 limit).
-    r = 0.5 * (std::norm(rs(q1, q3)) + std::norm(rp(n1c, q1, n3, q3)));
-  }
-  return std::isfinite(r) ? std::clamp(r, 0.0, 1.0) : 1.0;
+  return ThinFilmStack(cos_i, d_nm, n1, n2, n3).reflectance(lambda_nm);
 }
 
 namespace detail {
-inline constexpr int kThinFilmNodes = 95;  // 360, 365, ..., 830 nm
-inline constexpr float kThinFilmStep = 5.0f;
-// W_j (header comment): sensor weights per node, each channel summing to 1.
+// The RGB integral's nodes: uniform in wavenumber nu = 1 / lambda from
+// 1/830 to 1/360 nm^-1 (2.2 nm apart at 360 nm, 11.5 nm at 830 nm), where
+// the film's phase advances by the same step between nodes.
+inline constexpr int kThinFilmNodes = 95;
+inline constexpr double kThinFilmNu0 = 1.0 / double(kLambdaMax);
+inline constexpr double kThinFilmDnu = (1.0 / double(kLambdaMin) - 1.0 / double(kLambdaMax)) / (kThinFilmNodes - 1);
+// W_j (header comment): the sensor at lambda_j = 1 / nu_j times the
+// Jacobian |d lambda / d nu| = lambda^2, trapezoidal, each channel summing to 1.
 inline const std::array<Vec3, kThinFilmNodes>& thin_film_weights() {
   static const std::array<Vec3, kThinFilmNodes> w = [] {
     std::array<Vec3, kThinFilmNodes> out{};
     DVec3 sum(0.0);
     std::array<DVec3, kThinFilmNodes> raw{};
     for (int j = 0; j < kThinFilmNodes; ++j) {
-      const float h = (j == 0 || j == kThinFilmNodes - 1) ? 0.5f : 1.0f;
-      raw[size_t(j)] = DVec3(sensor_rgb(kLambdaMin + kThinFilmStep * float(j))) * double(h);
+      const double h = (j == 0 || j == kThinFilmNodes - 1) ? 0.5 : 1.0;
+      const double lambda = 1.0 / (kThinFilmNu0 + kThinFilmDnu * j);
+      raw[size_t(j)] = DVec3(sensor_rgb(float(lambda))) * (h * lambda * lambda);
       sum += raw[size_t(j)];
     }
     for (int j = 0; j < kThinFilmNodes; ++j) out[size_t(j)] = Vec3(raw[size_t(j)] / sum);
@@ -130,6 +217,7 @@ inline const std::array<Vec3, kThinFilmNodes>& thin_film_weights() {
   }();
   return w;
 }
+inline float thin_film_lambda(int j) { return float(1.0 / (kThinFilmNu0 + kThinFilmDnu * j)); }
 }  // namespace detail
 
 namespace detail {
@@ -203,13 +291,17 @@ struct ThinFilm {
   Spectrum reflectance_rgb(float cos_i) const {
     const auto& w = detail::thin_film_weights();
     const bool flat = flat_base();
-    const std::complex<double> n3_flat = base_ior(550.0f);
+    // The phase is the film's alone (q2 does not depend on the base).
+    const ThinFilmStack flat_stack(cos_i, thickness_nm, eta_outside, eta_film, base_ior(550.0f));
+    std::complex<double> p = flat_stack.phase(detail::kThinFilmNu0);
+    const std::complex<double> dp = flat_stack.phase(detail::kThinFilmDnu);
     DVec3 sum(0.0);
     for (int j = 0; j < detail::kThinFilmNodes; ++j) {
-      const float lambda = kLambdaMin + detail::kThinFilmStep * float(j);
-      const double r = thin_film_reflectance(cos_i, lambda, thickness_nm, eta_outside, eta_film,
-                                             flat ? n3_flat : base_ior(lambda));
+      double r;
+      if (flat) r = flat_stack.reflectance_at(p);
+      else r = flat_stack.with_base(base_ior(detail::thin_film_lambda(j))).reflectance_at(p);
       sum += DVec3(w[size_t(j)]) * r;
+      p *= dp;
     }
     Spectrum out;
     for (int c = 0; c < 3; ++c) out[c] = float(detail::thin_film_gamut(sum[c]));

@@ -553,6 +553,40 @@ glm::vec4 Materials::tangent(const geometry::Hit& hit, const geometry::SurfacePo
   return glm::vec4(tu, w);
 }
 
+// E_film(wo) = integral F_film(wo.m) of the F = 1 GGX lobe, estimated as
+//   E_1(mu) x sum_k F_film(wo.m_k) g_k / sum_k g_k,  g_k = G2(wo, wi_k) / G1(wo),
+// over kFilmAlbedoPoints = 21 points m_k of the visible normals on the
+// Fibonacci lattice (weights as TorranceSparrow::sample()'s; 8 points
+// underestimated E by 1 % at 80 degrees, roughness 0.3, film IOR 1.8): the F = 1 albedo from the table,
+// the film's Fresnel averaged over the facets the lobe reflects from. Smooth:
+// F_film(mu) exactly. (`ir` carries the distribution, the film and the
+// wavelength; its weight and plain Fresnel are not used.)
+namespace {
+constexpr int kFilmAlbedoPoints = 21;
+Spectrum film_albedo(const Iridescent& ir, Vec3 wo_local, float e1) {
+  const float mu = std::abs(wo_local.z);
+  auto film = [&ir](float c) {
+    return ir.wavelength_nm > 0.0f ? Spectrum(ir.film.reflectance(c, ir.wavelength_nm)) : ir.film.reflectance_rgb(c);
+  };
+  if (ir.distribution.effectively_smooth()) return film(mu);
+  const Vec3 wo(wo_local.x, wo_local.y, std::clamp(mu, 1e-4f, 1.0f));  // Guard: as the albedo tables
+  Spectrum sum(0.0f);
+  float wsum = 0.0f;
+  for (int k = 0; k < kFilmAlbedoPoints; ++k) {
+    const Vec3 m = ir.distribution.sample_visible(wo, albedo_lattice_point(k, kFilmAlbedoPoints));
+    const float c = glm::dot(wo, m);
+    if (!(c > 0.0f)) continue;
+    const Vec3 wi = reflect(wo, m);
+    if (!(wi.z > 0.0f)) continue;
+    const float g = ir.distribution.G(wo, wi, m, ir.masking);  // G2 / G1 up to the constant G1(wo)
+    sum += film(c) * g;
+    wsum += g;
+  }
+  // Guard: no point reflected above the horizon: the film at the view angle.
+  return wsum > 0.0f ? clamp01(e1 * sum / wsum) : e1 * film(mu);
+}
+}  // namespace
+
 void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp, Vec3 wo, Bsdf* out,
                       float wavelength_nm) const {
   out->clear();
@@ -728,11 +762,17 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
       film_d = m.iridescence_thickness_min + g * (m.iridescence_thickness_max - m.iridescence_thickness_min);
     }
   }
-  // The dielectric's film Fresnel at wo (for the weight of the layer below).
-  Spectrum film_d_at_wo(0.0f);
-  if (irid > 0.0f && wd > 0.0f && specular > 0.0f) {
-    const ThinFilm film = ThinFilm::dielectric(film_d, m.iridescence_ior, ior);
-    film_d_at_wo = wavelength_nm > 0.0f ? Spectrum(film.reflectance(mu, wavelength_nm)) : film.reflectance_rgb(mu);
+  // The albedo of the dielectric's film lobe at wo (for the weight of the
+  // layer below).
+  Spectrum film_d_albedo(0.0f);
+  // (Only when something lies below: a black base makes the weight moot.)
+  const bool below = !is_black(base) || transmission > 0.0f || e.diffuse_transmission;
+  if (irid > 0.0f && wd > 0.0f && specular > 0.0f && below) {
+    Iridescent ir;
+    ir.distribution = dist;
+    ir.film = ThinFilm::dielectric(film_d, m.iridescence_ior, ior);
+    ir.wavelength_nm = wavelength_nm > 0.0f ? wavelength_nm : 0.0f;
+    film_d_albedo = film_albedo(ir, wo_local, table->e1(mu, alpha_eff));
   }
   if (irid > 0.0f && tint > 0.0f) {
     // Two lobes, as the extension's BRDF writes them: the metal's Fresnel
@@ -773,13 +813,12 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   if (wd > 0.0f) {
     // The layer under the dielectric's specular lobe, weighted by
     // 1 - E_spec(wo) of that lobe alone (specular x Schlick(F0d)).
-    // With iridescence, E_spec = (1 - w) E_Schlick + w E_1(wo) F_film(wo):
-    // the film's share approximated by its Fresnel at the view angle times
-    // the F = 1 albedo (exact when smooth; see docs/scene-format.md).
+    // With iridescence, E_spec = (1 - w) E_Schlick(F0d) + w E_film(wo)
+    // (film_albedo; see docs/scene-format.md).
     Spectrum e_under(0.0f);
     if (specular > 0.0f) {
       e_under = table->albedo(mu, alpha_eff, f0_dielectric, 1.0f);
-      if (irid > 0.0f) e_under = (1.0f - irid) * e_under + irid * table->e1(mu, alpha_eff) * film_d_at_wo;
+      if (irid > 0.0f) e_under = (1.0f - irid) * e_under + irid * film_d_albedo;
     }
     const Spectrum under = specular > 0.0f ? clamp01(Spectrum(1.0f) - specular * e_under) : Spectrum(1.0f);
     const Spectrum w_diffuse = wd * (1.0f - transmission) * under;
