@@ -123,6 +123,7 @@ SceneFeatures analyze_scene(const scene::Scene& scene, const Materials& material
     f.textures = f.textures || in.textured;
     f.alpha = f.alpha || in.alpha_tested;
     f.dispersion = f.dispersion || in.dispersive;
+    f.iridescence = f.iridescence || in.iridescent;
     f.diffuse = f.diffuse || in.diffuse;
     f.glossy = f.glossy || in.glossy;
     f.delta_reflection = f.delta_reflection || in.delta_reflection;
@@ -175,6 +176,10 @@ std::vector<EffectDecision> decide_effects(const SceneFeatures& f) {
                 : "no absorbing volume: Beer-Lambert skipped");
   add("dispersion", f.dispersion, f.dispersion ? "a material has KHR_materials_dispersion: spectral transport"
                                                : "no dispersion: RGB transport");
+  add("thin-film iridescence", f.iridescence,
+      f.iridescence ? "a material has KHR_materials_iridescence: thin-film interference on its Fresnel, integrated "
+                      "over the visible spectrum (spectral transport: at the hero wavelength)"
+                    : "no thin film: plain Fresnel");
   add("anisotropy", f.anisotropy,
       f.anisotropy ? "an anisotropic lobe: tangent frames" : "no anisotropic lobe: no tangent frames");
   add("normal maps", f.normal_maps,

@@ -116,6 +116,7 @@ struct SceneFeatures {
   int max_useful_depth = -1;
   bool tangents = false;     // some material reads the tangent frame (MaterialInfo::needs_tangent)
   bool dispersion = false;   // KHR_materials_dispersion (spectral transport), set by its analysis
+  bool iridescence = false;  // KHR_materials_iridescence: a thin-film Fresnel (MaterialInfo::iridescent)
   // KHR_materials_unlit surfaces: they emit their colour where rays hit them
   // (no light sampling), so area_lights is set too (the kernels' emission-
   // on-hit code is compiled under it).

@@ -12,6 +12,7 @@
 #include "odraz/fresnel.h"
 #include "odraz/rng.h"
 #include "odraz/spectral.h"
+#include "render/integrator.h"
 #include "render/lights.h"
 #include "render/material.h"
 #include "render/procedural.h"
@@ -294,6 +295,8 @@ TEST(IridescenceLoader, KhronosSampleModel) {
   RenderSettings st = render_test::settings_with_variance(8, 8, 2, 1);
   st.max_depth = 3;
   const render_test::Rendered r = render_test::render_scene(s, st);
+  EXPECT_TRUE(r.r.features.iridescence);
+  EXPECT_NE(format_effects(r.r.features).find("simulated: thin-film iridescence"), std::string::npos);
   for (int y = 0; y < r.h(); ++y)
     for (int x = 0; x < r.w(); ++x)
       for (int c = 0; c < 3; ++c) ASSERT_TRUE(std::isfinite(r.value(x, y, c)) && r.value(x, y, c) >= 0.0f);
