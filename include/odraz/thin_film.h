@@ -10,8 +10,9 @@
 // the amplitude reflection coefficients of the interfaces are
 //   r_s,ij = (q_i - q_j) / (q_i + q_j)
 //   r_p,ij = (n_j^2 q_i - n_i^2 q_j) / (n_j^2 q_i + n_i^2 q_j)
-// and the film's (the Airy sum of all its inner reflections; Born & Wolf
-// 1999, section 1.6.4, eq. 58):
+// and the film's (the Airy sum of all its inner reflections; Born & Wolf,
+// Principles of Optics, 7th ed. 1999, section 1.6.4, "a homogeneous
+// dielectric film"):
 //   r = (r_12 + r_23 e^{i delta}) / (1 + r_12 r_23 e^{i delta}),
 //   delta = 4 pi q_2 d / lambda   (the phase of one round trip in the film),
 //   R(lambda) = (|r_s|^2 + |r_p|^2) / 2   (unpolarised light).
@@ -50,14 +51,16 @@
 // per RGB channel; or a base given only by its reflectance at normal
 // incidence F0 (the glTF metal, whose base colour is F0), read as the
 // dielectric of the same F0, n = (1 + sqrt F0) / (1 - sqrt F0) (Khronos'
-// glTF-Sample-Viewer, Fresnel0ToIor; F0 clamped to 0.9999, n <= 4e4).
+// glTF-Sample-Viewer, Fresnel0ToIor; F0 clamped to 0.9999, then n to 1e4
+// as every base index).
 //
 // Guards: cos_i is taken as |cos_i| clamped to [0, 1]; at grazing incidence
 // (|cos_i| < 1e-7) every interface reflects totally (R = 1: the limit, and
 // the 0/0 of n2 = n1 there). A negative, zero or non-finite thickness is no
 // film (d = 0); a film or outside index <= 0 or non-finite is 1 (vacuum); a
 // base index is clamped to n in [1e-4, 1e4], k in [0, 1e4]. A non-finite
-// result (cannot happen for these inputs) falls back to 1. Never NaN.
+// Airy quotient (the 0/0 of q2 = 0 with d = 0) falls back to the bare
+// interface 1 -> 3, and that, if non-finite too, to 1. Never NaN.
 #pragma once
 
 #include <algorithm>

@@ -14,7 +14,7 @@ using namespace odraz;
 namespace {
 
 // Independent reference: the Airy reflectance of a non-absorbing film at
-// normal incidence (Born & Wolf 1999, section 7.6.1, eq. 8 with real r):
+// normal incidence (Born & Wolf 1999, section 1.6.4, with real r):
 //   R = (r12^2 + r23^2 + 2 r12 r23 cos delta) / (1 + r12^2 r23^2 + 2 r12 r23 cos delta),
 //   r_ij = (n_i - n_j) / (n_i + n_j),  delta = 4 pi n2 d / lambda.
 double airy_normal(double n1, double n2, double n3, double d, double lambda) {
@@ -180,4 +180,26 @@ TEST(Iridescent, PassesLobeChecks) {
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(s.weight[k], f[k], 1e-6f);
   EXPECT_THROW(make_lobe("iridescent", {{"base", parse_param_value("glass")}}), ParamError);
   EXPECT_THROW(make_lobe("iridescent", {{"thickness", parse_param_value("-1")}}), ParamError);
+}
+
+// The RGB path of a coloured base (each node upsamples the base, the phase
+// shared) agrees with the single-wavelength path integrated on 1 nm steps,
+// to 2e-3 (the 2-11 nm wavenumber nodes' quadrature error; measured <= 5e-4), for
+// the F0 base (glTF metal) and a conductor, at three angles.
+TEST(ThinFilm, ColouredBaseRgbMatchesSpectralPath) {
+  const ThinFilm films[] = {ThinFilm::from_f0(350.0f, 1.5f, Spectrum(0.95f, 0.64f, 0.54f)),
+                            ThinFilm::conductor(250.0f, 1.8f, Spectrum(0.2f, 0.9f, 1.1f), Spectrum(3.9f, 2.4f, 1.9f))};
+  for (const ThinFilm& f : films)
+    for (float c : {1.0f, 0.6f, 0.2f}) {
+      DVec3 num(0.0), den(0.0);
+      for (int l = 360; l <= 830; ++l) {
+        const DVec3 w(sensor_rgb(float(l)));
+        num += w * double(f.reflectance(c, float(l)));
+        den += w;
+      }
+      const Spectrum rgb = f.reflectance_rgb(c);
+      // A channel above 1 (out of gamut: 1.013 for the F0 base at cos 0.2) is clamped to 1.
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(rgb[k], std::min(num[k] / den[k], 1.0), 2e-3) << "cos " << c << " channel " << k;
+    }
 }

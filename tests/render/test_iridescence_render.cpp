@@ -42,7 +42,7 @@ Vec3 dir_theta(float deg, float phi = 0.3f) {
 
 // The film's RGB reflectance at normal incidence, computed here
 // independently of odraz/thin_film.h: the textbook Airy formula of a
-// non-absorbing film (Born & Wolf 1999, 7.6.1), 1 nm steps over the
+// non-absorbing film (Born & Wolf 1999, section 1.6.4), 1 nm steps over the
 // sensor's range, weighted by the renderer's sensor and normalised per
 // channel (so that a flat spectrum gives itself, as the renderer's white).
 Spectrum airy_rgb_normal(double n2, double n3, double d) {
