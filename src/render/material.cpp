@@ -388,7 +388,8 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
       // Exactly Lambert(base colour): no specular layer (metallic 0,
       // specular 0), no transmission, constant base colour, flat, opaque,
       // no layer above it.
-      e.iridescence = e.iridescence && specular_layer;
+      // The film acts on the specular lobes and on a solid's refracting interface.
+      e.iridescence = e.iridescence && (specular_layer || (dielectric && has_transmission && in.has_volume));
       in.iridescent = e.iridescence;
       in.coated_emission = in.emissive && e.coat;
       in.lambert = m.metallic == 0.0f && m.specular == 0.0f && !has_transmission && !m.base_color_texture.valid() &&
@@ -845,13 +846,25 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
           Dielectric d;
           d.eta = ior;
           d.tint_t = base;
-          out->add(d, w, average(w));
+          if (irid > 0.0f) {
+            // KHR_materials_iridescence on the solid's interface (InterfaceFilm).
+            FilmedDielectric fd;
+            fd.lobe = d;
+            fd.film = InterfaceFilm::make(film_d, m.iridescence_ior, ior, irid, wavelength_nm > 0.0f ? wavelength_nm : 0.0f);
+            out->add(fd, w, average(w));
+          } else {
+            out->add(d, w, average(w));
+          }
         } else {
           TintedRoughDielectric rd;
           rd.lobe.distribution = dist;
           rd.lobe.sampling = options_.sampling;
           rd.lobe.eta = ior;
           rd.tint_t = base;
+          if (irid > 0.0f) {
+            rd.filmed = true;
+            rd.film = InterfaceFilm::make(film_d, m.iridescence_ior, ior, irid, wavelength_nm > 0.0f ? wavelength_nm : 0.0f);
+          }
           out->add(rd, w, average(w));
         }
       } else {

@@ -127,21 +127,87 @@ struct ThinRoughTransmission {
 };
 static_assert(Lobe<ThinRoughTransmission>);
 
+// KHR_materials_iridescence on the interface of a refracting solid (the
+// outside is z > 0). A lossless film over a lossless base reflects
+// F' = mix(F, F_film, w) and transmits 1 - F' along the same directions as
+// the bare interface (parallel layers), so the bare lobe's reflected part is
+// scaled by F' / F and its transmitted part by (1 - F') / (1 - F), each at
+// the cosine the lobe reads F at: a reflection outside sees air | film |
+// ior, one inside ior | film | air; a refraction pair reads the cosine on the
+// air side, where the stack's R is the same from either side (lossless
+// Stokes relations). Energy: as the bare lobe's (R + T = 1 per facet).
+struct InterfaceFilm {
+  ThinFilm outside, inside;  // n1 = 1 over the film over eta; n1 = eta over the film over 1
+  float weight = 0.0f;       // w
+  float eta = 1.5f;
+  float wavelength_nm = 0.0f;  // > 0: spectral (the film at that wavelength)
+
+  static InterfaceFilm make(float thickness, float film_ior, float eta, float w, float wavelength_nm) {
+    InterfaceFilm f;
+    f.outside = ThinFilm::dielectric(thickness, film_ior, eta);
+    f.inside = ThinFilm::dielectric(thickness, film_ior, 1.0f);
+    f.inside.eta_outside = eta;
+    f.weight = w;
+    f.eta = eta;
+    f.wavelength_nm = wavelength_nm;
+    return f;
+  }
+  Spectrum film(bool from_outside, float c) const {
+    const ThinFilm& t = from_outside ? outside : inside;
+    return wavelength_nm > 0.0f ? Spectrum(t.reflectance(c, wavelength_nm)) : t.reflectance_rgb(c);
+  }
+  // F' / F. Guard: F = 0 (index matched) keeps the lobe as it is.
+  Spectrum reflection_scale(bool from_outside, float c) const {
+    const float f = fresnel_dielectric(from_outside ? c : -c, eta);
+    if (!(f > 0.0f)) return Spectrum(1.0f);
+    return ((1.0f - weight) * f + weight * film(from_outside, c)) / f;
+  }
+  // (1 - F') / (1 - F), c on the air side. Guard: F = 1 (nothing transmitted) gives 0.
+  Spectrum transmission_scale(float c_air) const {
+    const float f = fresnel_dielectric(c_air, eta);
+    if (!(f < 1.0f)) return Spectrum(0.0f);
+    return glm::max(Spectrum(1.0f) - ((1.0f - weight) * f + weight * film(true, c_air)), Spectrum(0.0f)) / (1.0f - f);
+  }
+  // The scale of the pair (wo, wi) through a facet of normal m (either orientation).
+  Spectrum scale(Vec3 wo, Vec3 wi, Vec3 m) const {
+    if (wo.z * wi.z > 0.0f) return reflection_scale(wo.z > 0.0f, 0.5f * (std::abs(glm::dot(wo, m)) + std::abs(glm::dot(wi, m))));
+    return transmission_scale(std::abs(glm::dot(wo.z > 0.0f ? wo : wi, m)));
+  }
+};
+
 // RoughDielectric whose transmitted part is multiplied by `tint_t` (the glTF
-// base colour tints transmission only; the library lobe has no tint).
+// base colour tints transmission only; the library lobe has no tint), with
+// an optional InterfaceFilm (KHR_materials_iridescence). The film changes
+// eval only; pdf and sampling stay the bare lobe's (valid: the same support).
 struct TintedRoughDielectric {
   RoughDielectric lobe;
   Spectrum tint_t{1.0f};
+  bool filmed = false;
+  InterfaceFilm film;
 
   BsdfFlags flags() const { return lobe.flags(); }
   Spectrum eval(Vec3 wo, Vec3 wi, TransportMode mode = TransportMode::Radiance) const {
-    const Spectrum f = lobe.eval(wo, wi, mode);
-    return wo.z * wi.z < 0.0f ? f * tint_t : f;
+    Spectrum f = lobe.eval(wo, wi, mode);
+    if (wo.z * wi.z < 0.0f) f *= tint_t;
+    if (filmed && !is_black(f)) {
+      // The facet normal the lobe used: the (generalised) half vector.
+      const bool refl = wo.z * wi.z > 0.0f;
+      const float eo = wo.z > 0.0f ? 1.0f : lobe.eta, ei = wi.z > 0.0f ? 1.0f : lobe.eta;
+      const Vec3 h = refl ? wo + wi : eo * wo + ei * wi;
+      if (!(glm::dot(h, h) > 0.0f)) return Spectrum(0.0f);  // Guard: as the lobe's
+      f *= film.scale(wo, wi, glm::normalize(h));
+    }
+    return is_valid_radiance(f) ? f : Spectrum(0.0f);
   }
   float pdf(Vec3 wo, Vec3 wi, TransportMode mode = TransportMode::Radiance) const { return lobe.pdf(wo, wi, mode); }
   BsdfSample sample(Vec3 wo, float uc, Vec2 u, TransportMode mode = TransportMode::Radiance) const {
     BsdfSample s = lobe.sample(wo, uc, u, mode);
-    if (s.valid() && s.is_transmission()) {
+    if (!s.valid()) return s;
+    if (filmed) {
+      if (s.is_delta()) return {};  // not a delta lobe here (rough); Guard only
+      return make_sample(eval(wo, s.wi, mode), s.wi, s.pdf, s.flags, s.eta);
+    }
+    if (s.is_transmission()) {
       s.f *= tint_t;
       s.weight *= tint_t;
     }
@@ -149,6 +215,29 @@ struct TintedRoughDielectric {
   }
 };
 static_assert(Lobe<TintedRoughDielectric>);
+
+// The smooth solid's Dielectric under an InterfaceFilm: the delta reflection
+// scaled by F' / F(cos_o), the delta refraction by (1 - F') / (1 - F) at the
+// air side's cosine; the sampling probabilities stay the bare interface's.
+struct FilmedDielectric {
+  Dielectric lobe;
+  InterfaceFilm film;
+
+  BsdfFlags flags() const { return lobe.flags(); }
+  Spectrum eval(Vec3, Vec3, TransportMode = TransportMode::Radiance) const { return Spectrum(0.0f); }
+  float pdf(Vec3, Vec3, TransportMode = TransportMode::Radiance) const { return 0.0f; }
+  BsdfSample sample(Vec3 wo, float uc, Vec2 u, TransportMode mode = TransportMode::Radiance) const {
+    BsdfSample s = lobe.sample(wo, uc, u, mode);
+    if (!s.valid()) return s;
+    const Spectrum k = s.is_reflection() ? film.reflection_scale(wo.z > 0.0f, std::abs(wo.z))
+                                         : film.transmission_scale(std::abs(wo.z > 0.0f ? wo.z : s.wi.z));
+    s.f *= k;
+    s.weight *= k;
+    if (!is_valid_radiance(s.weight) || !is_valid_radiance(s.f)) return {};
+    return s;
+  }
+};
+static_assert(Lobe<FilmedDielectric>);
 
 // The clear coat of KHR_materials_clearcoat in its own frame: `frame` is the
 // coat's (clearcoatNormalTexture) expressed in the shading frame's local
@@ -194,7 +283,7 @@ static_assert(Lobe<CoatComponent>);
 using Component = std::variant<Lambert, TorranceSparrow, Mirror, Dielectric, Conductor, RoughDielectric,
                                TintedRoughDielectric, Phong, ModifiedPhong, Ward, Lafortune, PassThrough,
                                ThinRoughTransmission, Measured, CoatComponent, Sheen, DiffuseTransmission,
-                               ClearcoatOverLambert, SheenOverLambert, Iridescent>;
+                               ClearcoatOverLambert, SheenOverLambert, Iridescent, FilmedDielectric>;
 
 // A BSDF in world space: up to kMaxLobes components with Spectrum weights,
 //   f(wo, wi) = sum_k w_k f_k(wo_local, wi_local),

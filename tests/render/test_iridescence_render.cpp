@@ -9,6 +9,7 @@
 #include <string>
 
 #include "render/gltf_test_util.h"
+#include "odraz/check.h"
 #include "odraz/fresnel.h"
 #include "odraz/rng.h"
 #include "odraz/spectral.h"
@@ -358,4 +359,71 @@ TEST(ClearcoatEmission, CoatedEmitterRender) {
   for (int y = 0; y < r.h(); ++y)
     for (int x = 0; x < r.w(); ++x)
       for (int c = 0; c < 3; ++c) ASSERT_NEAR(r.value(x, y, c), m.emissive[c] * 0.96f, 1e-4f) << x << "," << y;
+}
+
+// A transmissive solid (KHR_materials_volume) under a film: the interface
+// reflects F' = F_film and transmits 1 - F' (lossless film): smooth, at
+// normal incidence from outside, the reflected delta's weight x probability
+// is the Airy value (2e-3, the quadrature) and reflection + transmission
+// weights sum to 1 (no tint) to 1e-5; rough, the BSDF's albedo seen from
+// outside and inside stays <= 1 + 4 sigma + 1e-3 (2e4 samples) and the
+// lobe is reciprocal in the generalised sense (check.h, eta^2, 1e-4).
+TEST(IridescenceRender, FilmOnATransmissiveSolid) {
+  scene::Scene s;
+  scene::Material glass = soap_film(300.0f);
+  glass.base_color = Spectrum(1.0f);
+  glass.transmission = 1.0f;
+  glass.has_volume = true;
+  glass.thickness = 1.0f;
+  glass.specular = 1.0f;
+  s.materials.push_back(glass);
+  scene::Material rough = glass;
+  rough.roughness = 0.4f;
+  s.materials.push_back(rough);
+  const Textures tex(s);
+  const Materials mats(s, tex);
+  EXPECT_TRUE(mats.info(0).iridescent);
+  EXPECT_TRUE(mats.info(1).iridescent);
+  const Vec3 wo(0, 0, 1);
+  Bsdf b;
+  mats.bsdf({}, point(0), wo, &b);
+  Spectrum refl(0.0f), trans(0.0f);
+  for (float uc : {0.001f, 0.999f}) {
+    const BsdfSample smp = b.sample(wo, uc, {0.5f, 0.5f});
+    ASSERT_TRUE(smp.valid());
+    // weight x probability = the delta's energy (transmission: x eta^2, the
+    // radiance compression undone).
+    const Spectrum contrib = smp.weight * smp.pdf * (smp.is_transmission() ? sqr(smp.eta) : 1.0f);
+    (smp.is_reflection() ? refl : trans) += contrib;
+  }
+  const Spectrum expect = airy_rgb_normal(1.33, 1.5, 300.0);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(refl[c], expect[c], 2e-3f) << c;
+    EXPECT_NEAR(refl[c] + trans[c], 1.0f, 1e-5f) << c;
+  }
+  for (Vec3 w : {dir_theta(30.0f), -dir_theta(40.0f), dir_theta(75.0f)}) {
+    Bsdf r;
+    mats.bsdf({}, point(1), w, &r);
+    Pcg32 rng(21);
+    DVec3 sum(0.0), sum2(0.0);
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+      const BsdfSample bs = r.sample(w, rng.next_float(), rng.next_vec2());
+      if (!bs.valid()) continue;
+      DVec3 v(bs.weight);
+      if (bs.is_transmission()) v *= double(sqr(bs.eta));  // radiance compression undone: energy
+      sum += v;
+      sum2 += v * v;
+    }
+    const DVec3 mean = sum / double(n);
+    const DVec3 sigma = glm::sqrt(glm::max(sum2 / double(n) - mean * mean, DVec3(0.0)) / double(n));
+    for (int c = 0; c < 3; ++c) EXPECT_LE(mean[c], 1.0 + 4.0 * sigma[c] + 1e-3) << "w.z " << w.z << " c" << c;
+  }
+  TintedRoughDielectric lobe;
+  lobe.lobe.distribution = MicrofacetDistribution::ggx(0.16f);
+  lobe.lobe.eta = 1.5f;
+  lobe.filmed = true;
+  lobe.film = InterfaceFilm::make(300.0f, 1.33f, 1.5f, 1.0f, 0.0f);
+  const check::ReciprocityResult rr = check::reciprocity(lobe, 4000, 3, 1.5f);
+  EXPECT_LE(rr.max_rel_error, 1e-4);
 }
