@@ -951,8 +951,10 @@ std::string describe_lobes(const scene::Material& m) {
       out += ") weighted by 1 - E_spec(wo)";
     }
     if (m.transmission > 0.0f) {
-      if (volume) out += m.roughness == 0.0f ? " + dielectric (ior, solid, Beer-Lambert inside)"
-                                             : " + rough-dielectric (GGX, ior, solid, Beer-Lambert inside)";
+      if (volume) {
+        out += m.roughness == 0.0f ? " + dielectric (ior, solid, Beer-Lambert inside" : " + rough-dielectric (GGX, ior, solid, Beer-Lambert inside";
+        out += m.iridescence > 0.0f ? ", under the same thin film)" : ")";
+      }
       else out += m.roughness == 0.0f ? " + thin-walled pass-through transmission"
                              : " + thin-walled transmission blurred by GGX roughness";
     }

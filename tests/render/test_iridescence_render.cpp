@@ -384,6 +384,9 @@ TEST(IridescenceRender, FilmOnATransmissiveSolid) {
   const Materials mats(s, tex);
   EXPECT_TRUE(mats.info(0).iridescent);
   EXPECT_TRUE(mats.info(1).iridescent);
+  EXPECT_NE(describe_lobes(rough).find("rough-dielectric (GGX, ior, solid, Beer-Lambert inside, under the same thin film)"),
+            std::string::npos)
+      << describe_lobes(rough);
   const Vec3 wo(0, 0, 1);
   Bsdf b;
   mats.bsdf({}, point(0), wo, &b);
