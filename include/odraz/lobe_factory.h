@@ -23,6 +23,7 @@
 #include "odraz/lobes/conductor.h"
 #include "odraz/lobes/dielectric.h"
 #include "odraz/lobes/diffuse_transmission.h"
+#include "odraz/lobes/iridescent.h"
 #include "odraz/lobes/lafortune.h"
 #include "odraz/lobes/lambert.h"
 #include "odraz/lobes/layered.h"
@@ -64,7 +65,7 @@ concept RegisteredLobe = requires(ParamReader& p) {
 // renderer know by name, in the order `odraz bsdf --help` lists them.
 using LibraryLobes = LobeList<Lambert, Mirror, Dielectric, Conductor, Phong, ModifiedPhong, TorranceSparrow, Ward,
                               Lafortune, RoughDielectric, CoatedDiffuse, ClearcoatOverLambert, SheenOverLambert,
-                              DiffuseTransmission>;
+                              DiffuseTransmission, Iridescent>;
 
 using AnyLobe = LibraryLobes::variant;
 

@@ -30,7 +30,8 @@ bool anisotropic(const Component& c) {
   return std::visit(
       [](const auto& l) {
         using L = std::decay_t<decltype(l)>;
-        if constexpr (std::is_same_v<L, TorranceSparrow> || std::is_same_v<L, RoughDielectric>) {
+        if constexpr (std::is_same_v<L, TorranceSparrow> || std::is_same_v<L, RoughDielectric> ||
+                      std::is_same_v<L, Iridescent>) {
           return l.distribution.alpha_x != l.distribution.alpha_y;
         } else if constexpr (std::is_same_v<L, Ward>) {
           return l.alpha_x != l.alpha_y;
@@ -278,6 +279,9 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
                     (e.diffuse_transmission &&
                      (m.diffuse_transmission_texture.valid() || m.diffuse_transmission_color_texture.valid()));
       in.needs_tangent = in.needs_tangent || (e.coat && m.clearcoat_normal_texture.valid());
+      e.iridescence = m.iridescence > 0.0f;
+      in.textured = in.textured || (e.iridescence && (m.iridescence_texture.valid() ||
+                                                      m.iridescence_thickness_texture.valid()));
       // A texture can only scale the coat's roughness down, to 0 (a delta).
       e.coat_smooth = e.coat && (m.clearcoat_roughness == 0.0f || m.clearcoat_roughness_texture.valid());
       in.has_delta = in.has_delta || e.coat_smooth;
@@ -365,6 +369,10 @@ Materials::Materials(const scene::Scene& scene, const Textures& textures, const 
       // Exactly Lambert(base colour): no specular layer (metallic 0,
       // specular 0), no transmission, constant base colour, flat, opaque,
       // no layer above it.
+      // The film acts on the specular lobes and on a solid's refracting interface.
+      e.iridescence = e.iridescence && (specular_layer || (dielectric && has_transmission && in.has_volume));
+      in.iridescent = e.iridescence;
+      in.coated_emission = in.emissive && e.coat;
       in.lambert = m.metallic == 0.0f && m.specular == 0.0f && !has_transmission && !m.base_color_texture.valid() &&
                    !m.normal_texture.valid() && !in.alpha_tested && !e.coat && !e.sheen && !e.diffuse_transmission;
       in.lambert_rho = clamp01(m.base_color);
@@ -475,7 +483,19 @@ Spectrum Materials::emitted(const geometry::SurfacePoint& sp, Vec3 wo) const {
   }
   // Unfiltered (level 0), as light sampling evaluates it at its points: MIS
   // weighs two estimates of the same emission.
-  return emission(sp.material, sp.uv);
+  const Spectrum le = emission(sp.material, sp.uv);
+  if (!e.info.coated_emission) return le;
+  return le * coat_emission_factor(sp.material, sp.uv, glm::dot(wo, sp.geometric_normal));
+}
+
+float Materials::coat_emission_factor(int material, const Vec2 uv[2], float cos_o) const {
+  const Entry& e = entry(material);
+  if (!e.info.coated_emission) return 1.0f;
+  float c = e.m.clearcoat;
+  if (e.m.clearcoat_texture.valid()) c *= textures_.lookup(e.m.clearcoat_texture, uv, false).r;
+  // The coat lobe's own Fresnel (exact, IOR 1.5; odraz/lobes/clearcoat.h).
+  const float f = fresnel_dielectric(std::abs(cos_o), Clearcoat{}.eta);
+  return std::clamp(1.0f - clamp01(c) * f, 0.0f, 1.0f);
 }
 
 glm::vec4 Materials::tangent(const geometry::Hit& hit, const geometry::SurfacePoint& sp, int uv_set) const {
@@ -514,6 +534,40 @@ glm::vec4 Materials::tangent(const geometry::Hit& hit, const geometry::SurfacePo
   const float w = glm::dot(glm::cross(n, tu), dpdv) < 0.0f ? 1.0f : -1.0f;
   return glm::vec4(tu, w);
 }
+
+// E_film(wo) = integral F_film(wo.m) of the F = 1 GGX lobe, estimated as
+//   E_1(mu) x sum_k F_film(wo.m_k) g_k / sum_k g_k,  g_k = G2(wo, wi_k) / G1(wo),
+// over kFilmAlbedoPoints = 21 points m_k of the visible normals on the
+// Fibonacci lattice (weights as TorranceSparrow::sample()'s; 8 points
+// underestimated E by 1 % at 80 degrees, roughness 0.3, film IOR 1.8): the F = 1 albedo from the table,
+// the film's Fresnel averaged over the facets the lobe reflects from. Smooth:
+// F_film(mu) exactly. (`ir` carries the distribution, the film and the
+// wavelength; its weight and plain Fresnel are not used.)
+namespace {
+constexpr int kFilmAlbedoPoints = 21;
+Spectrum film_albedo(const Iridescent& ir, Vec3 wo_local, float e1) {
+  const float mu = std::abs(wo_local.z);
+  auto film = [&ir](float c) {
+    return ir.wavelength_nm > 0.0f ? Spectrum(ir.film.reflectance(c, ir.wavelength_nm)) : ir.film.reflectance_rgb(c);
+  };
+  if (ir.distribution.effectively_smooth()) return film(mu);
+  const Vec3 wo(wo_local.x, wo_local.y, std::clamp(mu, 1e-4f, 1.0f));  // Guard: as the albedo tables
+  Spectrum sum(0.0f);
+  float wsum = 0.0f;
+  for (int k = 0; k < kFilmAlbedoPoints; ++k) {
+    const Vec3 m = ir.distribution.sample_visible(wo, albedo_lattice_point(k, kFilmAlbedoPoints));
+    const float c = glm::dot(wo, m);
+    if (!(c > 0.0f)) continue;
+    const Vec3 wi = reflect(wo, m);
+    if (!(wi.z > 0.0f)) continue;
+    const float g = ir.distribution.G(wo, wi, m, ir.masking);  // G2 / G1 up to the constant G1(wo)
+    sum += film(c) * g;
+    wsum += g;
+  }
+  // Guard: no point reflected above the horizon: the film at the view angle.
+  return wsum > 0.0f ? clamp01(e1 * sum / wsum) : e1 * film(mu);
+}
+}  // namespace
 
 void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp, Vec3 wo, Bsdf* out,
                       float wavelength_nm) const {
@@ -677,7 +731,55 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   // times (1 - transmission) for solids, whose BTDF lobe reflects itself.
   const float s_layer = wd * specular * (volume ? 1.0f - transmission : 1.0f);
   const float tint = metallic + s_layer;
-  if (tint > 0.0f) {
+  // KHR_materials_iridescence: w = iridescenceFactor x texture R, film
+  // thickness d = mix(minimum, maximum, texture G) (maximum without one).
+  float irid = 0.0f, film_d = 0.0f;
+  if (e.iridescence) {
+    irid = m.iridescence;
+    if (m.iridescence_texture.valid()) irid *= textures_.lookup(m.iridescence_texture, sp, false).r;
+    irid = clamp01(irid);
+    film_d = m.iridescence_thickness_max;
+    if (m.iridescence_thickness_texture.valid()) {
+      const float g = clamp01(textures_.lookup(m.iridescence_thickness_texture, sp, false).g);
+      film_d = m.iridescence_thickness_min + g * (m.iridescence_thickness_max - m.iridescence_thickness_min);
+    }
+  }
+  // The albedo of the dielectric's film lobe at wo (for the weight of the
+  // layer below).
+  Spectrum film_d_albedo(0.0f);
+  // (Only when something lies below: a black base makes the weight moot.)
+  const bool below = !is_black(base) || transmission > 0.0f || e.diffuse_transmission;
+  if (irid > 0.0f && wd > 0.0f && specular > 0.0f && below) {
+    Iridescent ir;
+    ir.distribution = dist;
+    ir.film = ThinFilm::dielectric(film_d, m.iridescence_ior, ior);
+    ir.wavelength_nm = wavelength_nm > 0.0f ? wavelength_nm : 0.0f;
+    film_d_albedo = film_albedo(ir, wo_local, table->e1(mu, alpha_eff));
+  }
+  if (irid > 0.0f && tint > 0.0f) {
+    // Two lobes, as the extension's BRDF writes them: the metal's Fresnel
+    // mix(Schlick(base colour), F_film(base colour as F0), w) and the
+    // dielectric's mix(Schlick(F0d), F_film(ior), w), each GGX with the
+    // same alphas; film of index iridescenceIor and thickness d.
+    Iridescent ir;
+    ir.distribution = dist;
+    ir.sampling = options_.sampling;
+    ir.weight = irid;
+    ir.wavelength_nm = wavelength_nm > 0.0f ? wavelength_nm : 0.0f;
+    if (metallic > 0.0f) {
+      ir.film = ThinFilm::from_f0(film_d, m.iridescence_ior, base);
+      ir.plain = Fresnel::schlick(base);
+      ir.tint = Spectrum(metallic);
+      out->add(ir, Spectrum(1.0f), metallic * average(table->albedo(mu, alpha_eff, base, 1.0f)));
+    }
+    if (s_layer > 0.0f) {
+      ir.film = ThinFilm::dielectric(film_d, m.iridescence_ior, ior);
+      ir.plain = Fresnel::schlick(f0_dielectric);
+      if (options_.exact_fresnel && specular_color == Spectrum(1.0f)) ir.plain = Fresnel::dielectric(ior);
+      ir.tint = Spectrum(std::min(s_layer, 1.0f));
+      out->add(ir, Spectrum(1.0f), std::min(s_layer, 1.0f) * average(table->albedo(mu, alpha_eff, f0_dielectric, 1.0f)));
+    }
+  } else if (tint > 0.0f) {
     const Spectrum f0 = clamp01((metallic * base + s_layer * f0_dielectric) / tint);
     TorranceSparrow ts;
     ts.distribution = dist;
@@ -693,9 +795,14 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
   if (wd > 0.0f) {
     // The layer under the dielectric's specular lobe, weighted by
     // 1 - E_spec(wo) of that lobe alone (specular x Schlick(F0d)).
-    const Spectrum under =
-        specular > 0.0f ? clamp01(Spectrum(1.0f) - specular * table->albedo(mu, alpha_eff, f0_dielectric, 1.0f))
-                        : Spectrum(1.0f);
+    // With iridescence, E_spec = (1 - w) E_Schlick(F0d) + w E_film(wo)
+    // (film_albedo; see docs/scene-format.md).
+    Spectrum e_under(0.0f);
+    if (specular > 0.0f) {
+      e_under = table->albedo(mu, alpha_eff, f0_dielectric, 1.0f);
+      if (irid > 0.0f) e_under = (1.0f - irid) * e_under + irid * film_d_albedo;
+    }
+    const Spectrum under = specular > 0.0f ? clamp01(Spectrum(1.0f) - specular * e_under) : Spectrum(1.0f);
     const Spectrum w_diffuse = wd * (1.0f - transmission) * under;
     if (e.diffuse_transmission) {
       // KHR_materials_diffuse_transmission: the diffuse base becomes
@@ -720,13 +827,25 @@ void Materials::bsdf(const geometry::Hit& hit, const geometry::SurfacePoint& sp,
           Dielectric d;
           d.eta = ior;
           d.tint_t = base;
-          out->add(d, w, average(w));
+          if (irid > 0.0f) {
+            // KHR_materials_iridescence on the solid's interface (InterfaceFilm).
+            FilmedDielectric fd;
+            fd.lobe = d;
+            fd.film = InterfaceFilm::make(film_d, m.iridescence_ior, ior, irid, wavelength_nm > 0.0f ? wavelength_nm : 0.0f);
+            out->add(fd, w, average(w));
+          } else {
+            out->add(d, w, average(w));
+          }
         } else {
           TintedRoughDielectric rd;
           rd.lobe.distribution = dist;
           rd.lobe.sampling = options_.sampling;
           rd.lobe.eta = ior;
           rd.tint_t = base;
+          if (irid > 0.0f) {
+            rd.filmed = true;
+            rd.film = InterfaceFilm::make(film_d, m.iridescence_ior, ior, irid, wavelength_nm > 0.0f ? wavelength_nm : 0.0f);
+          }
           out->add(rd, w, average(w));
         }
       } else {
@@ -777,6 +896,20 @@ std::string describe_lobes(const scene::Material& m) {
                   double(sqr((m.ior - 1.0f) / (m.ior + 1.0f))), double(m.metallic));
     out += buf;
   }
+  if (m.iridescence > 0.0f) {
+    // KHR_materials_iridescence on that Fresnel (Materials::bsdf).
+    if (m.iridescence_thickness_texture.valid())
+      std::snprintf(buf, sizeof buf, "%.4g-%.4g nm by texture", double(m.iridescence_thickness_min),
+                    double(m.iridescence_thickness_max));
+    else
+      std::snprintf(buf, sizeof buf, "%.4g nm", double(m.iridescence_thickness_max));
+    const std::string thickness = buf;
+    std::snprintf(buf, sizeof buf,
+                  " with a thin-film Fresnel (iridescent: film IOR %.3g, thickness %s) mixed in by %.3g%s",
+                  double(m.iridescence_ior), thickness.c_str(), double(m.iridescence),
+                  m.iridescence_texture.valid() ? " x texture" : "");
+    out += buf;
+  }
   const bool dt = m.diffuse_transmission > 0.0f;
   if (wd > 0.0f) {
     if (m.transmission < 1.0f && dt) {
@@ -799,8 +932,10 @@ std::string describe_lobes(const scene::Material& m) {
       out += ") weighted by 1 - E_spec(wo)";
     }
     if (m.transmission > 0.0f) {
-      if (volume) out += m.roughness == 0.0f ? " + dielectric (ior, solid, Beer-Lambert inside)"
-                                             : " + rough-dielectric (GGX, ior, solid, Beer-Lambert inside)";
+      if (volume) {
+        out += m.roughness == 0.0f ? " + dielectric (ior, solid, Beer-Lambert inside" : " + rough-dielectric (GGX, ior, solid, Beer-Lambert inside";
+        out += m.iridescence > 0.0f ? ", under the same thin film)" : ")";
+      }
       else out += m.roughness == 0.0f ? " + thin-walled pass-through transmission"
                              : " + thin-walled transmission blurred by GGX roughness";
     }
