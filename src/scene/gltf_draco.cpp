@@ -30,17 +30,6 @@ namespace {
 
 constexpr const char* kExt = "KHR_draco_mesh_compression";
 
-size_t component_bytes(int type) {
-  switch (type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
-  }
-}
 
 // Attribute value `v` of `a` as `n` components of the accessor's type,
 // appended to `out`; false when Draco cannot convert (out of range).
@@ -131,7 +120,7 @@ void decode_primitive(LoadContext& ctx, tinygltf::Model& m, tinygltf::Primitive&
     const draco::PointAttribute* da = id >= 0 ? mesh->GetAttributeByUniqueId(uint32_t(id)) : nullptr;
     if (!da) ctx.fail(aelem, "Draco attribute id " + std::to_string(id) + " does not exist in the decoded mesh");
     const int n = tinygltf::GetNumComponentsInType(uint32_t(a.type));
-    const size_t cb = component_bytes(a.componentType);
+    const size_t cb = component_size(a.componentType);
     if (n <= 0 || n > 16 || cb == 0)
       ctx.fail(aelem, "accessor " + std::to_string(acc) + " has a type or component type Draco data cannot fill");
     if (a.count != points)
@@ -159,7 +148,7 @@ void decode_primitive(LoadContext& ctx, tinygltf::Model& m, tinygltf::Primitive&
   if (size_t(p.indices) >= m.accessors.size())
     ctx.fail(where, "the indices accessor " + std::to_string(p.indices) + " does not exist");
   const tinygltf::Accessor& ia = m.accessors[size_t(p.indices)];
-  const size_t ib = component_bytes(ia.componentType);
+  const size_t ib = component_size(ia.componentType);
   if (ia.type != TINYGLTF_TYPE_SCALAR || ib == 0 || ia.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
       ia.componentType == TINYGLTF_COMPONENT_TYPE_BYTE || ia.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
     ctx.fail(where, "the indices accessor must be a SCALAR of unsigned integers");

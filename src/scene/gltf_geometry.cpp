@@ -18,17 +18,6 @@ constexpr size_t kMaxByteStride = 252;
 // no file bytes, so their count is bounded here: 2^28 elements.
 constexpr size_t kMaxZeroAccessorCount = size_t(1) << 28;
 
-size_t component_size(int type) {
-  switch (type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;  // INT and DOUBLE are not glTF 2.0 component types
-  }
-}
 
 const char* component_name(int type) {
   switch (type) {

@@ -157,4 +157,17 @@ std::string uri_violation(const std::string& decoded_uri);
 std::string resolve_data_file(LoadContext& ctx, const std::string& elem, const std::string& what,
                               const std::string& uri);
 
+// Bytes of one component of a glTF accessor componentType (0 for others).
+inline size_t component_size(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;  // INT and DOUBLE are not glTF 2.0 component types
+  }
+}
+
 }  // namespace odraz::scene::detail

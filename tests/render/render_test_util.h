@@ -13,6 +13,24 @@
 
 namespace render_test {
 
+// A surface point of `material` at the origin facing +z (uv 0.25), for
+// building a material's BSDF in a test.
+inline odraz::geometry::SurfacePoint point(int material) {
+  odraz::geometry::SurfacePoint sp;
+  sp.position = odraz::Vec3(0.0f);
+  sp.geometric_normal = sp.shading_normal = odraz::Vec3(0, 0, 1);
+  sp.uv[0] = sp.uv[1] = odraz::Vec2(0.25f, 0.25f);
+  sp.area = 1.0f;
+  sp.material = material;
+  return sp;
+}
+
+// The unit direction at polar angle deg (degrees) and azimuth phi (radians).
+inline odraz::Vec3 dir_theta(float deg, float phi = 0.3f) {
+  const float t = deg * odraz::kPi / 180.0f;
+  return {std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t)};
+}
+
 struct Rendered {
   odraz::render::RenderResult r;
   int nc = 0;

@@ -26,20 +26,8 @@ using namespace odraz::render;
 
 namespace {
 
-geometry::SurfacePoint point(int material) {
-  geometry::SurfacePoint sp;
-  sp.position = Vec3(0.0f);
-  sp.geometric_normal = sp.shading_normal = Vec3(0, 0, 1);
-  sp.uv[0] = sp.uv[1] = Vec2(0.25f, 0.25f);
-  sp.area = 1.0f;
-  sp.material = material;
-  return sp;
-}
-
-Vec3 dir_theta(float deg, float phi = 0.3f) {
-  const float t = deg * kPi / 180.0f;
-  return {std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t)};
-}
+using render_test::dir_theta;
+using render_test::point;
 
 // The film's RGB reflectance at normal incidence, computed here
 // independently of odraz/thin_film.h: the textbook Airy formula of a
