@@ -208,9 +208,7 @@ int cmd_bsdf(int argc, char** argv) {
   bool check = false;
   std::string plot;
   Command c("odraz bsdf LOBE [--PARAM VALUE ...] [--check] [--plot FILE.svg|FILE.png] [options]", kDescription,
-            "Lobes and their parameters (--PARAM VALUE): name, default, range or choices, meaning:\n" + lobe_help() +
-                "  measured          file (a MERL .binary, or an odraz .csv of theta_i,theta_o,delta_phi,r,g,b),\n"
-                "                    scale (r,g,b; 1): a measured table, trilinear, reciprocal by construction\n");
+            "Lobes and their parameters (--PARAM VALUE): name, default, range or choices, meaning:\n" + lobe_help());
   c.flag("-c,--check", &check,
          "reciprocity, energy conservation, chi-square of sample() vs\npdf() and sample-weight consistency on "
          "these parameters;\nexit 1 if any fails");

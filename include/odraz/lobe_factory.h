@@ -93,12 +93,13 @@ struct Registry<LobeList<L...>> {
 inline std::vector<std::string> lobe_names() { return detail::Registry<LibraryLobes>::names(); }
 
 // The parameters of lobe L, with their defaults, ranges and help, as its
-// from_params() declares them.
+// from_params() (the measured lobe: read_params()) declares them.
 template <class L>
 std::vector<ParamDoc> lobe_params_of() {
   std::vector<ParamDoc> docs;
   ParamReader p = ParamReader::describe(std::string(L::name), &docs);
-  (void)L::from_params(p);
+  if constexpr (requires { L::read_params(p); }) (void)L::read_params(p);
+  else (void)L::from_params(p);
   return docs;
 }
 
@@ -163,6 +164,7 @@ inline std::string lobe_help() {
       out += "      " + pad(d.name, 14) + d.fallback + "  " + d.range + "  " + d.help + "\n";
   };
   [&]<class... L>(LobeList<L...>*) { (one.template operator()<L>(), ...); }(static_cast<LibraryLobes*>(nullptr));
+  one.template operator()<Measured>();  // data, not in the variant: make_lobe cannot build it
   return out;
 }
 

@@ -328,7 +328,9 @@ class MeasuredBrdf {
 // lobes); the owner keeps the table alive while lobes use it.
 struct Measured {
   static constexpr std::string_view name = "measured";
-  static constexpr std::string_view summary = "a measured table (MERL .binary or odraz .csv) times scale";
+  static constexpr std::string_view summary =
+      "a measured table (MERL .binary, or an odraz .csv of theta_i,theta_o,delta_phi,r,g,b) times scale; "
+      "trilinear, reciprocal by construction";
 
   // Its parameters: from_params cannot build the lobe, whose table is data
   // read from `file` (odraz/io/merl.h) that must outlive it; the caller reads
