@@ -84,6 +84,16 @@ inline float sin_phi(Vec3 w) {
 }
 inline bool same_hemisphere(Vec3 a, Vec3 b) { return a.z * b.z > 0.0f; }
 
+// Two-sided reflection: a lobe evaluates the lower side as the mirror image
+// of the upper one, so with wo below the surface both directions are flipped
+// to z > 0 (wo and wi on one side, as same_hemisphere checked).
+inline void mirror_to_upper_side(Vec3& wo, Vec3& wi) {
+  if (wo.z < 0.0f) {
+    wo.z = -wo.z;
+    wi.z = -wi.z;
+  }
+}
+
 // Spherical direction in the local frame.
 inline Vec3 spherical_direction(float sin_t, float cos_t, float phi) {
   return {std::clamp(sin_t, -1.0f, 1.0f) * std::cos(phi),

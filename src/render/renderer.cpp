@@ -378,7 +378,8 @@ RenderResult render(const scene::Scene& scene, const geometry::Geometry& geometr
   Film pass_film = exchange ? Film(settings.width, settings.height, want_aovs) : Film();
   result.stopped = StopReason::Samples;
   for (;;) {
-    PassOrder order = root ? scheduler.plan(done, total, stop, seconds_since(t_render)) : PassOrder{};
+    PassOrder order;  // rank 0 plans; the others take its order in agree()
+    if (root) order = scheduler.plan(done, total, stop, seconds_since(t_render));
     uint32_t share0 = order.s0, share1 = order.s1;
     if (exchange) {
       const auto t_agree = Clock::now();

@@ -941,8 +941,7 @@ struct Traversal {
 // ============================================================================
 // ODRAZ_environment
 // ============================================================================
-void convert_environment(LoadContext& ctx, const tinygltf::Value& v, const std::string& where,
-                         const std::vector<fs::path>& allowed) {
+void convert_environment(LoadContext& ctx, const tinygltf::Value& v, const std::string& where) {
   const std::string elem = where + " extension ODRAZ_environment";
   if (!v.IsObject()) ctx.fail(elem, "must be an object");
   for (const std::string& key : v.Keys())
@@ -962,21 +961,8 @@ void convert_environment(LoadContext& ctx, const tinygltf::Value& v, const std::
     env.radiance = Spectrum(float(r[0]), float(r[1]), float(r[2])) * env.scale;
     env.scale = 1.0f;
   } else {
-    const std::string uri = rd.string(v, "map", "", "map");
-    const std::string decoded = percent_decode(uri);
-    if (const std::string why = detail::uri_violation(decoded); !why.empty())
-      ctx.fail(elem, "map \"" + uri + "\": " + why);
-    if (ctx.base_dir.empty()) ctx.fail(elem, "map \"" + uri + "\": " + detail::kNoBaseFolder);
-    const fs::path p = fs::path(ctx.base_dir) / decoded;
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) ctx.fail(elem, "map \"" + uri + "\": no such file (" + p.string() + ")");
-    if (!allowed.empty()) {
-      const fs::path real = fs::canonical(p, ec);
-      if (ec || !std::any_of(allowed.begin(), allowed.end(), [&](const fs::path& d) { return path_inside(real, d); }))
-        ctx.fail(elem, "map \"" + uri + "\" resolves outside the allowed folders");
-    }
     env.type = Environment::Type::Map;
-    env.map_path = p.lexically_normal().string();
+    env.map_path = detail::resolve_data_file(ctx, elem, "map", rd.string(v, "map", "", "map"));
   }
   ctx.scene->environment = env;
 }
@@ -1228,11 +1214,11 @@ Scene load_impl(const Source& src, const LoadOptions& opt) {
   // ---- environment: on the scene object, else on the root -------------------
   if (gscene) {
     if (auto it = gscene->extensions.find(kOwnEnvExt); it != gscene->extensions.end())
-      convert_environment(ctx, it->second, scene_elem, allowed);
+      convert_environment(ctx, it->second, scene_elem);
   }
   if (scene.environment.type == Environment::Type::None) {
     if (auto it = model.extensions.find(kOwnEnvExt); it != model.extensions.end())
-      convert_environment(ctx, it->second, "the root object's", allowed);
+      convert_environment(ctx, it->second, "the root object's");
   }
   if (scene.instances.empty())
     ctx.warn("the scene places no meshes: the image shows only the environment (if any)");

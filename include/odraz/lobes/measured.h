@@ -366,20 +366,14 @@ struct Measured {
 
   Spectrum eval(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
     if (!table || !same_hemisphere(wo, wi)) return Spectrum(0.0f);
-    if (wo.z < 0.0f) {  // the mirror-symmetric lower side
-      wo.z = -wo.z;
-      wi.z = -wi.z;
-    }
+    mirror_to_upper_side(wo, wi);  // two-sided (math.h)
     const Spectrum f = scale * table->eval(wo, wi);
     return is_valid_radiance(f) ? f : Spectrum(0.0f);  // Guard: a huge scale
   }
 
   float pdf(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
     if (!table || !same_hemisphere(wo, wi)) return 0.0f;
-    if (wo.z < 0.0f) {
-      wo.z = -wo.z;
-      wi.z = -wi.z;
-    }
+    mirror_to_upper_side(wo, wi);  // two-sided (math.h)
     const float c = table->cosine_share(wo);
     float p = c * cosine_hemisphere_pdf(wi.z);
     if (c < 1.0f) {

@@ -73,20 +73,14 @@ struct TorranceSparrow {
   Spectrum eval(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
     if (smooth() || !same_hemisphere(wo, wi)) return Spectrum(0.0f);
     // Mirror symmetry: evaluate both directions in the upper hemisphere.
-    if (wo.z < 0.0f) {
-      wo.z = -wo.z;
-      wi.z = -wi.z;
-    }
+    mirror_to_upper_side(wo, wi);  // two-sided (math.h)
     const Spectrum f = single_scatter_eval(wo, wi);
     return multiscatter ? f + multiscatter_eval(wo.z, wi.z) : f;
   }
 
   float pdf(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
     if (smooth() || !same_hemisphere(wo, wi)) return 0.0f;
-    if (wo.z < 0.0f) {
-      wo.z = -wo.z;
-      wi.z = -wi.z;
-    }
+    mirror_to_upper_side(wo, wi);  // two-sided (math.h)
     const float p = single_scatter_pdf(wo, wi);
     if (!multiscatter) return p;
     const float p_ms = multiscatter_probability(wo.z);

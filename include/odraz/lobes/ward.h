@@ -153,10 +153,7 @@ struct Ward {
 
   Spectrum eval(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
     if (!same_hemisphere(wo, wi)) return Spectrum(0.0f);
-    if (wo.z < 0.0f) {  // the mirror-symmetric lower side
-      wo.z = -wo.z;
-      wi.z = -wi.z;
-    }
+    mirror_to_upper_side(wo, wi);  // two-sided (math.h)
     return rho_d * kInvPi + rho_s * specular(wo, wi);
   }
 
@@ -207,10 +204,7 @@ struct Ward {
 
   float pdf(Vec3 wo, Vec3 wi, TransportMode = TransportMode::Radiance) const {
     if (!same_hemisphere(wo, wi)) return 0.0f;
-    if (wo.z < 0.0f) {
-      wo.z = -wo.z;
-      wi.z = -wi.z;
-    }
+    mirror_to_upper_side(wo, wi);  // two-sided (math.h)
     const float ps = specular_probability();
     const float spec = ps > 0.0f ? specular_pdf(wo, wi) : 0.0f;
     return ps * spec + (1.0f - ps) * cosine_hemisphere_pdf(wi.z);
