@@ -27,7 +27,7 @@
 #include "render/exchange.h"
 #include "render/gltf_test_util.h"
 #include "render/merge.h"
-#include "render/procedural.h"
+#include "render/sphere_floor_scene.h"
 
 namespace {
 
@@ -37,28 +37,7 @@ using gltf_test::Doc;
 using gltf_test::TempDir;
 namespace img = odraz::image;
 
-// A 6 x 6 floor, a unit sphere on it (rough, so paths bounce), a point light, a camera.
-std::string scene_json(float light = 40980.0f) {
-  Doc d;
-  d.add(d.materials, R"({"name":"floor","pbrMetallicRoughness":{"baseColorFactor":[0.6,0.6,0.6,1],)"
-                     R"("metallicFactor":0,"roughnessFactor":1}})");
-  d.add(d.materials, R"({"name":"ball","pbrMetallicRoughness":{"baseColorFactor":[0.7,0.3,0.2,1],)"
-                     R"("metallicFactor":0,"roughnessFactor":0.4}})");
-  d.triangle_mesh({-3, 0, 3, 3, 0, 3, 3, 0, -3, -3, 0, -3}, {0, 1, 2, 0, 2, 3}, 0, "floor");
-  const odraz::scene::Primitive ball = odraz::render::procedural::sphere({0.0f, 1.0f, 0.0f}, 1.0f, 1, 12, 6);
-  std::vector<float> pos;
-  for (const auto& p : ball.positions) pos.insert(pos.end(), {p.x, p.y, p.z});
-  d.triangle_mesh(pos, ball.indices, 1, "ball");
-  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,0.9,0.8],"intensity":)" + std::to_string(light) + "}");
-  d.add(d.cameras, R"({"name":"main","type":"perspective","perspective":{"yfov":0.7,"aspectRatio":1.5,"znear":0.01}})");
-  d.add(d.nodes, R"({"name":"floor","mesh":0})");
-  d.add(d.nodes, R"({"name":"ball","mesh":1})");
-  d.add(d.nodes, R"({"name":"bulb","translation":[1.5,4,3],"extensions":{"KHR_lights_punctual":{"light":0}}})");
-  d.add(d.nodes, R"({"name":"eye","translation":[0,1.2,5.5],"camera":0})");
-  d.scenes = {R"({"nodes":[0,1,2,3]})"};
-  d.extensions_used = {"KHR_lights_punctual"};
-  return d.json();
-}
+using gltf_test::sphere_on_floor_json;
 
 class Merge : public ::testing::Test {
  protected:
@@ -67,7 +46,7 @@ class Merge : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(fs::exists(cli_test::odraz_binary())) << cli_test::odraz_binary() << " has not been built";
     scene = dir.file("scene.gltf");
-    gltf_test::write_file(scene, scene_json());
+    gltf_test::write_file(scene, sphere_on_floor_json());
   }
   RunResult run(const std::vector<std::string>& args) {
     cli_test::RunOptions o;
@@ -186,7 +165,7 @@ TEST_F(Merge, HalvesMergedEqualTheWholeRender) {
 // attribute or channel, and no output file.
 TEST_F(Merge, RefusesOverlapsOtherScenesAndHalfFiles) {
   const std::string a = render("a.exr", 4, 0);
-  gltf_test::write_file(dir.file("other.gltf"), scene_json(20000.0f));
+  gltf_test::write_file(dir.file("other.gltf"), sphere_on_floor_json(20000.0f));
   const std::string overlap = render("overlap.exr", 4, 2), half = render("half.exr", 4, 4, {"--half"});
   const std::string other = dir.file("other.exr");
   const RunResult rr = run({"render", dir.file("other.gltf"), "-o", other, "-q", "--width", "24", "--height", "16",

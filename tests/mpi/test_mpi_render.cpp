@@ -26,7 +26,7 @@
 #include "cli/cli_runner.h"
 #include "image/image_io.h"
 #include "render/gltf_test_util.h"
-#include "render/procedural.h"
+#include "render/sphere_floor_scene.h"
 
 namespace {
 
@@ -37,27 +37,7 @@ using gltf_test::Doc;
 using gltf_test::TempDir;
 namespace img = odraz::image;
 
-std::string scene_json() {
-  Doc d;
-  d.add(d.materials, R"({"name":"floor","pbrMetallicRoughness":{"baseColorFactor":[0.6,0.6,0.6,1],)"
-                     R"("metallicFactor":0,"roughnessFactor":1}})");
-  d.add(d.materials, R"({"name":"ball","pbrMetallicRoughness":{"baseColorFactor":[0.7,0.3,0.2,1],)"
-                     R"("metallicFactor":0,"roughnessFactor":0.4}})");
-  d.triangle_mesh({-3, 0, 3, 3, 0, 3, 3, 0, -3, -3, 0, -3}, {0, 1, 2, 0, 2, 3}, 0, "floor");
-  const odraz::scene::Primitive ball = odraz::render::procedural::sphere({0.0f, 1.0f, 0.0f}, 1.0f, 1, 12, 6);
-  std::vector<float> pos;
-  for (const auto& p : ball.positions) pos.insert(pos.end(), {p.x, p.y, p.z});
-  d.triangle_mesh(pos, ball.indices, 1, "ball");
-  d.add(d.lights, R"({"name":"bulb","type":"point","color":[1,0.9,0.8],"intensity":40980})");
-  d.add(d.cameras, R"({"name":"main","type":"perspective","perspective":{"yfov":0.7,"aspectRatio":1.5,"znear":0.01}})");
-  d.add(d.nodes, R"({"name":"floor","mesh":0})");
-  d.add(d.nodes, R"({"name":"ball","mesh":1})");
-  d.add(d.nodes, R"({"name":"bulb","translation":[1.5,4,3],"extensions":{"KHR_lights_punctual":{"light":0}}})");
-  d.add(d.nodes, R"({"name":"eye","translation":[0,1.2,5.5],"camera":0})");
-  d.scenes = {R"({"nodes":[0,1,2,3]})"};
-  d.extensions_used = {"KHR_lights_punctual"};
-  return d.json();
-}
+using gltf_test::sphere_on_floor_json;
 
 #ifdef ODRAZ_MPIEXEC
 constexpr bool kWithMpi = true;
@@ -111,7 +91,7 @@ class Mpi : public ::testing::Test {
     if (!kWithMpi) GTEST_SKIP() << "odraz was built without MPI (ODRAZ_WITH_MPI=OFF): nothing to test";
     ASSERT_TRUE(fs::exists(cli_test::odraz_binary())) << cli_test::odraz_binary() << " has not been built";
     scene = dir.file("scene.gltf");
-    gltf_test::write_file(scene, scene_json());
+    gltf_test::write_file(scene, sphere_on_floor_json());
     // As the CTest ENVIRONMENT does (tests/CMakeLists.txt), also when the
     // binary runs on its own: mpirun as root (CI), no LeakSanitizer in the
     // ranks (Open MPI's allocations outlive MPI_Finalize).
